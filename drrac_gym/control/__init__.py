@@ -1,0 +1,55 @@
+"""Pure-NumPy control layer: damping schedules, resolved-acceleration laws, Cartesian command.
+
+No MuJoCo or Gymnasium here: every function maps arrays to arrays and is tested against the
+equations of the DRRAC paper (see ``paper/MATH.md``).
+"""
+
+from .command import (
+    ORIENTATION_FORMS,
+    lyapunov_function,
+    orientation_energy,
+    orientation_error,
+    quat_conjugate,
+    quat_multiply,
+    task_acceleration,
+)
+from .controller import ResolvedAccelerationController
+from .damping import (
+    ConstantDamping,
+    DampingSchedule,
+    LinWuDamping,
+    NakamuraDamping,
+    as_damping,
+)
+from .laws import (
+    LAW_NAMES,
+    LawResult,
+    damped_pinv,
+    darac_acceleration,
+    drrac_acceleration,
+    rac_acceleration,
+    wampler_leifer_acceleration,
+)
+
+__all__ = [
+    "ConstantDamping",
+    "DampingSchedule",
+    "LAW_NAMES",
+    "LawResult",
+    "LinWuDamping",
+    "NakamuraDamping",
+    "ORIENTATION_FORMS",
+    "ResolvedAccelerationController",
+    "as_damping",
+    "damped_pinv",
+    "darac_acceleration",
+    "drrac_acceleration",
+    "lyapunov_function",
+    "orientation_energy",
+    "orientation_error",
+    "quat_conjugate",
+    "quat_multiply",
+    "rac_acceleration",
+    "task_acceleration",
+    "wampler_leifer_acceleration",
+]

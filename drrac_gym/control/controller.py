@@ -1,0 +1,117 @@
+"""A resolved-acceleration controller object: one law, its damping, Δt and C, bound once."""
+
+from __future__ import annotations
+
+import math
+import numbers
+from typing import Callable
+
+import numpy as np
+
+from .damping import DampingSchedule, LinWuDamping, as_damping
+from .laws import LAW_NAMES, LawResult, _solve, rac_acceleration
+
+__all__ = ["ResolvedAccelerationController"]
+
+
+def _check_dt(dt: object) -> float:
+    if isinstance(dt, bool) or not isinstance(dt, numbers.Real) or not (
+        math.isfinite(float(dt)) and float(dt) > 0.0
+    ):
+        raise ValueError(f"control_period (dt) must be a finite number > 0 [s], got {dt!r}")
+    return float(dt)
+
+
+def _check_C(C: object) -> float | np.ndarray:
+    msg = "C must be a finite scalar or a finite square (n, n) array [1/s] for 'wampler_leifer'"
+    if C is None:
+        raise ValueError(f"{msg}; it has no default (e.g. C = K_D or 1/dt), got None")
+    if isinstance(C, bool):
+        raise ValueError(f"{msg}, got {C!r}")
+    try:
+        arr = np.array(C, dtype=float)
+    except (TypeError, ValueError):
+        raise ValueError(f"{msg}, got {C!r}") from None
+    if not np.all(np.isfinite(arr)) or arr.ndim not in (0, 2) or (
+        arr.ndim == 2 and arr.shape[0] != arr.shape[1]
+    ):
+        raise ValueError(f"{msg}, got {C!r}")
+    if arr.ndim == 0:
+        return float(arr)
+    arr.flags.writeable = False
+    return arr
+
+
+class ResolvedAccelerationController:
+    """Resolved-acceleration controller: ``controller(J, a, qd) -> LawResult``.
+
+    Args:
+        law: one of ``LAW_NAMES``: ``"rac"`` (undamped), ``"darac"`` (eq. 12), ``"drrac"``
+            (eqs. 24–26), ``"wampler_leifer"`` (eq. 14).
+        damping: ρ (float >= 0) or a schedule ``sigma_min -> rho``; default Lin–Wu, eq. (28).
+            For DRRAC it gives ρ_r. Ignored by ``"rac"``.
+        dt: control period Δt [s], finite > 0 (DRRAC's backward difference, eq. 21).
+        C: Wampler–Leifer's C (= K_D I + B) [1/s], scalar or (n, n); required for that law only.
+
+    Calling it with J (m, n), a* (m,) and q̇ (n,) [rad/s] returns the law's ``LawResult``.
+    """
+
+    __slots__ = ("_law", "_damping", "_dt", "_C", "_fn")
+
+    def __init__(
+        self,
+        law: str,
+        damping: float | DampingSchedule = LinWuDamping(),
+        dt: float = 0.005,
+        C: float | np.ndarray | None = None,
+    ) -> None:
+        if law not in LAW_NAMES:
+            raise ValueError(f"controller must be one of {LAW_NAMES}, got {law!r}")
+        self._law = law
+        self._damping = as_damping(damping)
+        self._dt = _check_dt(dt)
+        self._C = _check_C(C) if law == "wampler_leifer" else C
+        self._fn = self._bind()
+
+    def _bind(self) -> Callable[[np.ndarray, np.ndarray, np.ndarray], LawResult]:
+        damping = self._damping
+        if self._law == "rac":
+            return lambda J, a, qd: rac_acceleration(J, a)
+        if self._law == "darac":
+            return lambda J, a, qd: _solve(J, a, damping, None)
+        if self._law == "drrac":
+            inv_dt = 1.0 / self._dt
+            return lambda J, a, qd: _solve(J, a, damping, qd * inv_dt)
+        C = self._C
+        if isinstance(C, np.ndarray):
+            return lambda J, a, qd: _solve(J, a, damping, C @ qd)
+        return lambda J, a, qd: _solve(J, a, damping, qd * C)
+
+    @property
+    def law(self) -> str:
+        """The law's name, one of ``LAW_NAMES``."""
+        return self._law
+
+    @property
+    def damping(self) -> DampingSchedule:
+        """The damping schedule (a float argument becomes ``ConstantDamping``)."""
+        return self._damping
+
+    @property
+    def dt(self) -> float:
+        """Control period Δt [s]."""
+        return self._dt
+
+    @property
+    def C(self) -> float | np.ndarray | None:
+        """Wampler–Leifer's C [1/s] (None for the other laws unless given)."""
+        return self._C
+
+    def __call__(self, J: np.ndarray, a: np.ndarray, qd: np.ndarray) -> LawResult:
+        return self._fn(J, a, qd)
+
+    def __repr__(self) -> str:
+        return (
+            f"ResolvedAccelerationController(law={self._law!r}, damping={self._damping!r}, "
+            f"dt={self._dt!r}, C={self._C!r})"
+        )

@@ -1,0 +1,159 @@
+"""Resolved-acceleration control laws: RAC, DARAC (eq. 12), DRRAC (eqs. 24–26), Wampler–Leifer (eq. 14).
+
+Every law maps the task Jacobian ``J`` (m × n, m <= n; square for the arms here), the commanded
+task acceleration ``a`` = a* (m,) of eq. (6) and, where needed, the joint velocity ``qd`` (n,)
+[rad/s] to a commanded joint acceleration q̈* (n,) [rad/s²]. Each computes exactly one SVD
+``J = U diag(σ) Vᵀ`` and returns it with the result, so callers get σ_min and the singular
+directions v_i for free.
+
+All damped laws are one formula in the SVD basis (with the convention σ_i = 0 for i >= m):
+
+    q̈* = V [ σ/(σ² + ρ²) · (Uᵀ a*) − ρ²/(σ² + ρ²) · (Vᵀ w) ]
+
+with ``w = 0`` (DARAC), ``w = q̇/Δt`` and ρ = ρ_r (DRRAC, eq. 26) or ``w = C q̇`` (Wampler–Leifer).
+When ρ² is exactly 0 (for example a schedule that has decayed to zero far from singularities)
+the first factor becomes the pseudo-inverse gain 1/σ_i with RAC's cutoff, and the second is 1 on
+the cut-off and null-space directions and 0 elsewhere: the ρ → 0⁺ limit, which is also eq. (24)
+evaluated with the Moore–Penrose pseudo-inverse.
+"""
+
+from __future__ import annotations
+
+from typing import Callable, NamedTuple, Union
+
+import numpy as np
+
+__all__ = [
+    "LAW_NAMES",
+    "LawResult",
+    "damped_pinv",
+    "rac_acceleration",
+    "darac_acceleration",
+    "drrac_acceleration",
+    "wampler_leifer_acceleration",
+]
+
+LAW_NAMES: tuple[str, ...] = ("rac", "darac", "drrac", "wampler_leifer")
+
+Damping = Union[float, Callable[[float], float]]
+
+_EPS = float(np.finfo(np.float64).eps)
+
+
+class LawResult(NamedTuple):
+    """Output of a control law.
+
+    Attributes:
+        qdd: (n,) commanded joint acceleration q̈* [rad/s²].
+        sigma: (m,) singular values of J, descending (units of J).
+        Vt: (n, n) right singular vectors as rows; row i pairs with ``sigma[i]`` for i < m, rows
+            m..n-1 span the null space of J.
+        rho: the damping ρ used (units of J); 0.0 for RAC.
+    """
+
+    qdd: np.ndarray
+    sigma: np.ndarray
+    Vt: np.ndarray
+    rho: float
+
+
+def _pinv_gains(sigma: np.ndarray, shape: tuple[int, ...]) -> np.ndarray:
+    """Moore–Penrose gains 1/σ_i, zero for σ_i <= eps·max(m, n)·σ_1 (NumPy's ``pinv`` cutoff)."""
+    if sigma.size == 0:
+        return sigma.copy()
+    tol = _EPS * max(shape) * sigma[0]
+    return np.divide(1.0, sigma, out=np.zeros_like(sigma), where=sigma > tol)
+
+
+def _solve(J: np.ndarray, a: np.ndarray, damping: Damping, w: np.ndarray | None) -> LawResult:
+    """The shared SVD-form solver of the module docstring: one SVD, ρ from σ_min = σ[-1]."""
+    U, sigma, Vt = np.linalg.svd(J)
+    m = sigma.shape[0]
+    rho = float(damping(float(sigma[-1]))) if callable(damping) else float(damping)
+    rho2 = rho * rho
+    if rho2 > 0.0:
+        d = sigma * sigma + rho2
+        g = sigma / d
+    else:
+        g = _pinv_gains(sigma, J.shape)
+    ua = g * (a @ U)
+    if w is None:
+        c = ua
+    else:
+        c = Vt @ w
+        np.negative(c, out=c)
+        c[:m] *= rho2 / d if rho2 > 0.0 else (g == 0.0)
+        c[:m] += ua
+    qdd = c @ Vt if c.shape[0] == Vt.shape[0] else c @ Vt[:m]
+    return LawResult(qdd, sigma, Vt, rho)
+
+
+def damped_pinv(J: np.ndarray, rho: float) -> np.ndarray:
+    """Damped pseudo-inverse J†_ρ = (JᵀJ + ρ² I)⁻¹ Jᵀ = Σ σ_i/(σ_i² + ρ²) v_i u_iᵀ (eqs. 9, 11).
+
+    Args:
+        J: (m, n) Jacobian, m <= n.
+        rho: damping ρ >= 0 (units of J); ρ = 0 gives the Moore–Penrose pseudo-inverse.
+
+    Returns:
+        (n, m) array.
+    """
+    U, sigma, Vt = np.linalg.svd(J, full_matrices=False)
+    rho2 = float(rho) ** 2
+    g = sigma / (sigma * sigma + rho2) if rho2 > 0.0 else _pinv_gains(sigma, J.shape)
+    return (Vt.T * g) @ U.T
+
+
+def rac_acceleration(J: np.ndarray, a: np.ndarray) -> LawResult:
+    """Plain RAC, q̈* = J⁺ a* (the J⁻¹ a* of section 2 generalised to the pseudo-inverse).
+
+    Singular values below eps·max(m, n)·σ_1 are treated as zero; just above that, the gain
+    1/σ_i is finite but huge — the breakdown near a singularity that motivates the damped laws.
+
+    Args:
+        J: (m, n) Jacobian. a: (m,) task acceleration a* (task units/s²).
+    """
+    return _solve(J, a, 0.0, None)
+
+
+def darac_acceleration(J: np.ndarray, a: np.ndarray, damping: Damping) -> LawResult:
+    """DARAC, eq. (12): q̈* = J†_ρ a*, the minimiser of ‖J q̈* − a*‖² + ρ²‖q̈*‖² (eq. 13).
+
+    Args:
+        J: (m, n) Jacobian. a: (m,) task acceleration a*.
+        damping: ρ >= 0, or a schedule ``sigma_min -> rho`` evaluated at σ_min of J (eq. 28).
+    """
+    return _solve(J, a, damping, None)
+
+
+def drrac_acceleration(
+    J: np.ndarray, a: np.ndarray, qd: np.ndarray, damping: Damping, dt: float
+) -> LawResult:
+    """DRRAC, eqs. (24)–(26): q̈* = J†_{ρr}(a* + J q̇/Δt) − q̇/Δt.
+
+    Minimises ‖J q̈* − a*‖² + ρ_r²‖q̇ + Δt q̈*‖² (eqs. 20–23). Computed in the SVD form of eq. (26),
+    V[σ/(σ²+ρ_r²)·(Uᵀa*) − (1/Δt)·ρ_r²/(σ²+ρ_r²)·(Vᵀq̇)], with σ_i = 0 on null-space rows so the
+    q̇ component there is removed within one sample (eq. 27).
+
+    Args:
+        J: (m, n) Jacobian. a: (m,) task acceleration a*. qd: (n,) joint velocity q̇ [rad/s].
+        damping: ρ_r >= 0, or a schedule evaluated at σ_min of J (MATH.md: ρ_r takes eq. 28's value).
+        dt: control period Δt [s], > 0.
+    """
+    return _solve(J, a, damping, qd * (1.0 / dt))
+
+
+def wampler_leifer_acceleration(
+    J: np.ndarray, a: np.ndarray, qd: np.ndarray, damping: Damping, C: float | np.ndarray
+) -> LawResult:
+    """Wampler–Leifer, eq. (14): minimiser of ‖J q̈* − a*‖² + ρ²‖q̈* + C q̇‖².
+
+    Closed form (JᵀJ + ρ² I) q̈* = Jᵀ a* − ρ² C q̇. With C = I/Δt this is DRRAC.
+
+    Args:
+        J: (m, n) Jacobian. a: (m,) task acceleration a*. qd: (n,) joint velocity q̇ [rad/s].
+        damping: ρ >= 0, or a schedule evaluated at σ_min of J.
+        C: scalar or (n, n) array [1/s]; the paper's C = K_D I + B.
+    """
+    w = C @ qd if isinstance(C, np.ndarray) and C.ndim == 2 else qd * C
+    return _solve(J, a, damping, w)
