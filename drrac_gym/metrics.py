@@ -1,0 +1,513 @@
+"""Per-episode metrics of singular behaviour: fluctuation, self-motion, convergence.
+
+Pure NumPy (no MuJoCo, no Gymnasium): every metric is a function of the per-control-tick arrays an
+env reports in ``info["ticks"]``, concatenated over an episode with :func:`concatenate_ticks`.
+
+Input: the trace
+----------------
+``trace`` maps names to arrays over T control ticks; tick k holds the *measured* state the
+controller used at time t_k. Ticks are uniformly spaced by ``control_period`` (Δt, s), and each
+tick stands for the interval [t_k, t_k + Δt) in every sum below (rectangle rule), so an episode of
+T ticks lasts T·Δt.
+
+Required keys (the env's tick keys):
+    ``time`` (T,) s; ``ee`` (T, p) task position, m; ``qpos``, ``qvel`` (T, n) rad, rad/s;
+    ``sigma_min`` (T,) smallest singular value of the task Jacobian; ``degenerate_speed`` (T,)
+    ``|v_minᵀ q̇|`` rad/s; ``torque`` (T, n') N·m.
+Optional keys:
+    ``ee_quat`` (T, 4) orientation [w, x, y, z] (pose env); ``sigma`` (T, m) all singular values
+    and ``singular_speed`` (T, m) ``|v_iᵀ q̇|`` in the same order (used together, see
+    ``degenerate_joint_travel``). Other keys are ignored.
+
+Non-finite entries anywhere in the keys used mark a numerical failure: the trace is cut at the
+first such tick (the state after it is meaningless) and ``numerical_failure`` is True.
+
+Definitions (thresholds are keyword arguments of :func:`episode_metrics`; defaults in brackets)
+------------------------------------------------------------------------------------------------
+Let d(t_k) = ‖ee_k − goal‖ (m) and d_opt = ``optimal_distance`` (goal to the reachable set, m).
+The *singular band* is σ_min < ``sigma_singular`` [0.02], the region where the Lin–Wu damping
+schedule of eq. (28) is at its maximum ρ_max.
+
+``final_distance`` (m)
+    ‖x_final − goal‖ with x_final = ``final_ee`` if given, else the last tick's ``ee``.
+``excess_distance`` (m)
+    ``final_distance`` − d_opt (signed; ≈ 0 when the arm reaches the best reachable point).
+``settling_time`` (s)
+    ``time`` of the first tick k from which |d(t_j) − d_opt| < ``settle_tolerance`` [2e-3 m]
+    holds for every j ≥ k up to the end of the trace; None if the last tick is not within it.
+``time_to_singular`` (s)
+    ``time`` of the first tick in the singular band; None if never.
+``fluctuation_count`` (oscillations), ``fluctuation_amplitude`` (m)
+    d(t) from the first singular tick (inclusive) to the end is fed to the hysteresis counter
+    :func:`reversal_indices` with δ = ``fluctuation_delta`` [2e-4 m]: once a direction (up or
+    down) is established by a move of at least δ, a *reversal* is a move of at least δ back from
+    the running extremum; the extremum becomes a reversal point. The first tick is never a
+    reversal point. ``fluctuation_count`` = reversals // 2 (two reversals make one oscillation);
+    ``fluctuation_amplitude`` = the largest |d| swing between consecutive reversal points (0.0
+    with fewer than two reversals). Both are 0 / 0.0 if the band is never entered.
+``degenerate_speed_rms`` (rad/s)
+    RMS of ``degenerate_speed`` over the ticks in the band; 0.0 if none.
+``degenerate_joint_travel`` (rad)
+    Σ_k Σ_{i: σ_i(t_k) < sigma_singular} |v_iᵀ q̇(t_k)| Δt, with ``sigma`` / ``singular_speed``.
+    Without them (either key missing) it falls back to Σ_{k in band} ``degenerate_speed`` Δt,
+    which is the same whenever at most one direction is in the band at a time.
+``self_motion`` (rad)
+    Σ_k ‖q̇(t_k)‖ Δt over ticks where the end-effector is still. The task speed of a tick is the
+    mean of the finite-difference speeds ‖ee_{k±1} − ee_k‖/Δt over the interval(s) adjacent to
+    it (one-sided at the ends); it is still when that is < ``still_speed`` [1e-3 m/s] and, if the
+    trace has ``ee_quat``, its angular speed (rotation angle between consecutive quaternions / Δt,
+    averaged the same way) is < ``still_angular_speed`` [1e-2 rad/s]. Needs two ticks: 0.0 for
+    one.
+``final_joint_speed``, ``peak_joint_speed`` (rad/s)
+    ‖q̇‖ at the last tick; max over ticks of ‖q̇‖.
+``peak_torque`` (N·m)
+    max over ticks and joints of |τ|.
+``joint_limit_hits`` (count)
+    With ``joint_range`` (n, 2) = [lower, upper] per joint: the number of entries into a limit,
+    i.e. transitions from a tick strictly inside to a tick at or beyond that limit (q ≤ lower +
+    1e-6 or q ≥ upper − 1e-6 rad), counted per joint and per side. Starting at a limit is not an
+    entry; staying at it adds nothing. 0 if ``joint_range`` is None.
+``numerical_failure`` (bool)
+    The ``numerical_failure`` keyword, or a non-finite value found in the trace.
+``final_orientation_error`` (rad)
+    Always present; the rotation angle in [0, π] between the final orientation (``final_ee_quat``
+    if given, else the last ``ee_quat``) and ``goal_quat``; None when ``goal_quat`` is not given.
+
+Degenerate traces
+-----------------
+* Empty trace (T = 0, or the empty mapping ``{}`` that ``concatenate_ticks([])`` returns): sums
+  are 0.0, counts 0; values of a state (``final_distance``/``excess_distance`` unless
+  ``final_ee`` is given, ``final_orientation_error`` unless ``final_ee_quat`` is, ``settling_time``,
+  ``time_to_singular``, ``final_joint_speed``, ``peak_joint_speed``, ``peak_torque``) are None.
+* One tick: everything is computed from it; ``self_motion`` is 0.0 and there are no reversals.
+* Constant signals: no reversals, zero speeds and sums; never NaN.
+
+Bad input raises ``ValueError`` naming the key or parameter: missing key, wrong shape,
+inconsistent lengths, decreasing time, non-positive ``control_period`` or ``fluctuation_delta``,
+negative or non-finite thresholds, bad ``goal``/``goal_quat``/``final_ee``/``joint_range``. A
+``trace`` that is not a mapping raises ``TypeError``. All returned values are plain Python
+``float``/``int``/``bool``/``None`` (JSON-serialisable).
+"""
+
+from __future__ import annotations
+
+import math
+from collections.abc import Mapping, Sequence
+from typing import Any
+
+import numpy as np
+
+__all__ = [
+    "METRIC_NAMES",
+    "REQUIRED_KEYS",
+    "concatenate_ticks",
+    "count_reversals",
+    "episode_metrics",
+    "quaternion_angle",
+    "reversal_indices",
+]
+
+REQUIRED_KEYS: tuple[str, ...] = (
+    "time",
+    "ee",
+    "qpos",
+    "qvel",
+    "sigma_min",
+    "degenerate_speed",
+    "torque",
+)
+
+METRIC_NAMES: tuple[str, ...] = (
+    "final_distance",
+    "excess_distance",
+    "settling_time",
+    "time_to_singular",
+    "fluctuation_count",
+    "fluctuation_amplitude",
+    "degenerate_speed_rms",
+    "degenerate_joint_travel",
+    "self_motion",
+    "final_joint_speed",
+    "peak_joint_speed",
+    "peak_torque",
+    "joint_limit_hits",
+    "numerical_failure",
+    "final_orientation_error",
+)
+
+JOINT_LIMIT_TOLERANCE = 1e-6  # rad: "at the limit" band used by joint_limit_hits
+
+
+# ----------------------------------------------------------------------------- helpers
+
+
+def concatenate_ticks(ticks: Sequence[Mapping[str, Any]]) -> dict[str, np.ndarray]:
+    """Concatenate per-step tick dicts (``info["ticks"]``) along the tick axis.
+
+    Every step must have the same keys (``ValueError`` names the key and the step index
+    otherwise). An empty sequence gives ``{}``, which :func:`episode_metrics` treats as an empty
+    trace.
+    """
+    if isinstance(ticks, Mapping):
+        raise TypeError("ticks: expected a sequence of per-step tick dicts, got a single mapping")
+    steps = list(ticks)
+    if not steps:
+        return {}
+    for i, step in enumerate(steps):
+        if not isinstance(step, Mapping):
+            raise TypeError(f"ticks[{i}]: expected a mapping, got {type(step).__name__}")
+    keys = list(steps[0].keys())
+    for i, step in enumerate(steps[1:], start=1):
+        if set(step.keys()) != set(keys):
+            diff = sorted(set(keys).symmetric_difference(step.keys()))
+            raise ValueError(f"ticks[{i}]: keys differ from ticks[0] (key {diff[0]!r})")
+    out: dict[str, np.ndarray] = {}
+    for key in keys:
+        parts = [np.asarray(step[key]) for step in steps]
+        try:
+            out[key] = np.concatenate([np.atleast_1d(p) for p in parts], axis=0)
+        except ValueError as exc:
+            raise ValueError(f"ticks: key {key!r} cannot be concatenated: {exc}") from None
+    return out
+
+
+def quaternion_angle(q1: np.ndarray, q2: np.ndarray) -> np.ndarray:
+    """Rotation angle (rad, in [0, π]) between unit quaternions, row-wise; sign-invariant.
+
+    Uses 4·atan2(‖q1 − s q2‖, ‖q1 + s q2‖) with s = sign(q1·q2), accurate at small angles.
+    Inputs are normalised; shapes (..., 4).
+    """
+    a = np.asarray(q1, dtype=float)
+    b = np.asarray(q2, dtype=float)
+    a = a / np.linalg.norm(a, axis=-1, keepdims=True)
+    b = b / np.linalg.norm(b, axis=-1, keepdims=True)
+    s = np.where(np.sum(a * b, axis=-1, keepdims=True) < 0.0, -1.0, 1.0)
+    return 4.0 * np.arctan2(np.linalg.norm(a - s * b, axis=-1), np.linalg.norm(a + s * b, axis=-1))
+
+
+def reversal_indices(signal: np.ndarray, delta: float) -> np.ndarray:
+    """Indices of the reversal points of ``signal`` under hysteresis ``delta`` (> 0).
+
+    A direction (up/down) is first established when the signal has moved at least ``delta``
+    from its running minimum (up) or maximum (down) since the start. From then on, the running
+    extremum in the current direction is tracked; when the signal moves back from it by at least
+    ``delta`` the direction flips and that extremum (its first sample, on a plateau) is a
+    reversal point. Moves smaller than ``delta`` are ignored, so noise with peak-to-peak below
+    ``delta`` gives none. The first sample is never a reversal point.
+    """
+    x = np.asarray(signal, dtype=float)
+    if x.ndim != 1:
+        raise ValueError(f"signal: expected a 1-D array, got shape {x.shape}")
+    delta = _check_scalar("delta", delta, positive=True)
+    if not np.all(np.isfinite(x)):
+        raise ValueError("signal: contains non-finite values")
+    if x.size < 2:
+        return np.zeros(0, dtype=int)
+    # Skip the samples before a direction is established (vectorised): the first index where
+    # the range of the prefix reaches delta.
+    run_max = np.maximum.accumulate(x)
+    run_min = np.minimum.accumulate(x)
+    hit = np.flatnonzero(run_max - run_min >= delta)
+    if hit.size == 0:
+        return np.zeros(0, dtype=int)
+    k0 = int(hit[0])
+    # At k0 the sample is either the new maximum (direction up) or the new minimum (down).
+    direction = 1 if x[k0] >= run_max[k0] else -1
+    cand_i, cand = k0, float(x[k0])
+    out: list[int] = []
+    values = x.tolist()
+    for i in range(k0 + 1, len(values)):
+        v = values[i]
+        if direction > 0:
+            if v > cand:
+                cand_i, cand = i, v
+            elif cand - v >= delta:
+                out.append(cand_i)
+                direction, cand_i, cand = -1, i, v
+        else:
+            if v < cand:
+                cand_i, cand = i, v
+            elif v - cand >= delta:
+                out.append(cand_i)
+                direction, cand_i, cand = 1, i, v
+    return np.asarray(out, dtype=int)
+
+
+def count_reversals(signal: np.ndarray, delta: float) -> tuple[int, float]:
+    """Hysteresis reversal count of ``signal`` and the largest swing between reversal points.
+
+    Returns ``(reversals, max_swing)``: the number of reversal points of
+    :func:`reversal_indices`, and the largest |difference| of the signal between consecutive
+    reversal points (0.0 with fewer than two). One oscillation is two reversals.
+    """
+    x = np.asarray(signal, dtype=float)
+    idx = reversal_indices(x, delta)
+    if idx.size < 2:
+        return int(idx.size), 0.0
+    return int(idx.size), float(np.max(np.abs(np.diff(x[idx]))))
+
+
+def _check_scalar(name: str, value: Any, *, positive: bool = False) -> float:
+    try:
+        v = float(value)
+    except (TypeError, ValueError):
+        raise ValueError(f"{name}: expected a real number, got {value!r}") from None
+    if not math.isfinite(v):
+        raise ValueError(f"{name}: must be finite, got {value!r}")
+    if positive and v <= 0.0:
+        raise ValueError(f"{name}: must be > 0, got {value!r}")
+    if not positive and v < 0.0:
+        raise ValueError(f"{name}: must be >= 0, got {value!r}")
+    return v
+
+
+def _as_array(
+    trace: Mapping[str, Any], key: str, ndim: int, width: int | None = None, hint: str = ""
+) -> np.ndarray:
+    try:
+        a = np.asarray(trace[key], dtype=float)
+    except (TypeError, ValueError):
+        raise ValueError(f"trace[{key!r}]: cannot be converted to a float array") from None
+    if a.ndim == 1 and ndim == 2 and a.size == 0:
+        a = a.reshape(0, width if width is not None else 0)
+    if a.ndim != ndim:
+        raise ValueError(f"trace[{key!r}]: expected {ndim}-D array, got shape {a.shape}")
+    if width is not None and ndim == 2 and a.shape[1] != width:
+        raise ValueError(f"trace[{key!r}]: expected {width} columns{hint}, got shape {a.shape}")
+    return a
+
+
+def _vector(name: str, value: Any, size: int) -> np.ndarray:
+    try:
+        a = np.asarray(value, dtype=float)
+    except (TypeError, ValueError):
+        raise ValueError(f"{name}: cannot be converted to a float array") from None
+    if a.shape != (size,):
+        raise ValueError(f"{name}: expected shape ({size},), got {a.shape}")
+    if not np.all(np.isfinite(a)):
+        raise ValueError(f"{name}: contains non-finite values")
+    return a
+
+
+def _unit_quat(name: str, value: Any) -> np.ndarray:
+    q = _vector(name, value, 4)
+    n = float(np.linalg.norm(q))
+    if n < 1e-9:
+        raise ValueError(f"{name}: zero quaternion")
+    return q / n
+
+
+def _tick_speed(interval_speed: np.ndarray) -> np.ndarray:
+    """Per-tick speed: mean of the adjacent interval speeds (T-1 intervals -> T ticks)."""
+    padded_before = np.concatenate([interval_speed[:1], interval_speed])
+    padded_after = np.concatenate([interval_speed, interval_speed[-1:]])
+    return 0.5 * (padded_before + padded_after)
+
+
+def _limit_entries(at: np.ndarray) -> int:
+    """Number of False -> True transitions along axis 0 of a (T, n) boolean array."""
+    if at.shape[0] < 2:
+        return 0
+    return int(np.count_nonzero(at[1:] & ~at[:-1]))
+
+
+# ----------------------------------------------------------------------------- main entry
+
+
+def episode_metrics(
+    trace: Mapping[str, Any],
+    goal: Any,
+    optimal_distance: float,
+    *,
+    control_period: float,
+    sigma_singular: float = 0.02,
+    fluctuation_delta: float = 2e-4,
+    still_speed: float = 1e-3,
+    still_angular_speed: float = 1e-2,
+    settle_tolerance: float = 2e-3,
+    joint_range: Any = None,
+    goal_quat: Any = None,
+    final_ee: Any = None,
+    final_ee_quat: Any = None,
+    numerical_failure: bool = False,
+) -> dict[str, float | int | bool | None]:
+    """Metrics of one episode from its concatenated tick trace (definitions: module docstring).
+
+    Args:
+        trace: mapping of per-tick arrays (see the module docstring for keys and shapes).
+        goal: task-space goal position (p,), m.
+        optimal_distance: distance from the goal to the reachable set, m (>= 0).
+        control_period: Δt between ticks, s (> 0).
+        sigma_singular: singular band threshold on σ_min (and on each σ_i).
+        fluctuation_delta: hysteresis δ for reversals of ‖x − goal‖, m (> 0).
+        still_speed: task speed below which the end-effector is still, m/s.
+        still_angular_speed: angular speed below which it is still (with ``ee_quat``), rad/s.
+        settle_tolerance: band on |d − d_opt| for ``settling_time``, m.
+        joint_range: (n, 2) [lower, upper] joint limits, rad, or None.
+        goal_quat: goal orientation [w, x, y, z] (pose env), or None.
+        final_ee: true final task position (p,) overriding the last tick's, or None.
+        final_ee_quat: true final orientation overriding the last tick's, or None.
+        numerical_failure: the episode ended by numerical instability.
+
+    Returns:
+        dict with the keys of :data:`METRIC_NAMES`, plain Python values.
+    """
+    if not isinstance(trace, Mapping):
+        raise TypeError(f"trace: expected a mapping of arrays, got {type(trace).__name__}")
+    dt = _check_scalar("control_period", control_period, positive=True)
+    sigma_s = _check_scalar("sigma_singular", sigma_singular)
+    delta = _check_scalar("fluctuation_delta", fluctuation_delta, positive=True)
+    v_still = _check_scalar("still_speed", still_speed)
+    w_still = _check_scalar("still_angular_speed", still_angular_speed)
+    tol = _check_scalar("settle_tolerance", settle_tolerance)
+    d_opt = _check_scalar("optimal_distance", optimal_distance)
+    failed = bool(numerical_failure)
+
+    try:
+        goal_arr = np.asarray(goal, dtype=float)
+    except (TypeError, ValueError):
+        raise ValueError("goal: cannot be converted to a float array") from None
+    if goal_arr.ndim != 1 or goal_arr.size == 0:
+        raise ValueError(f"goal: expected shape (p,), got {goal_arr.shape}")
+    p = goal_arr.size
+    goal_arr = _vector("goal", goal_arr, p)
+    gq = None if goal_quat is None else _unit_quat("goal_quat", goal_quat)
+    fe = None if final_ee is None else _vector("final_ee", final_ee, p)
+    fq = None if final_ee_quat is None else _unit_quat("final_ee_quat", final_ee_quat)
+
+    # ---------------------------------------------------------------- read and check the trace
+    empty_mapping = len(trace) == 0
+    if empty_mapping:
+        arrays: dict[str, np.ndarray] = {}
+        T, n = 0, 0
+    else:
+        for key in REQUIRED_KEYS:
+            if key not in trace:
+                raise ValueError(f"trace: missing required key {key!r}")
+        arrays = {
+            "time": _as_array(trace, "time", 1),
+            "ee": _as_array(trace, "ee", 2, p, " (the size of goal)"),
+            "qvel": _as_array(trace, "qvel", 2),
+            "sigma_min": _as_array(trace, "sigma_min", 1),
+            "degenerate_speed": _as_array(trace, "degenerate_speed", 1),
+            "torque": _as_array(trace, "torque", 2),
+        }
+        n = arrays["qvel"].shape[1]
+        arrays["qpos"] = _as_array(trace, "qpos", 2, n, " (as qvel)")
+        if "ee_quat" in trace:
+            arrays["ee_quat"] = _as_array(trace, "ee_quat", 2, 4)
+        if "sigma" in trace:
+            arrays["sigma"] = _as_array(trace, "sigma", 2)
+        if "singular_speed" in trace:
+            m = arrays["sigma"].shape[1] if "sigma" in arrays else None
+            arrays["singular_speed"] = _as_array(trace, "singular_speed", 2, m, " (as sigma)")
+        T = arrays["time"].shape[0]
+        for key, a in arrays.items():
+            if a.shape[0] != T:
+                raise ValueError(
+                    f"trace[{key!r}]: has {a.shape[0]} ticks, but trace['time'] has {T}"
+                )
+        if gq is not None and "ee_quat" not in arrays and fq is None:
+            raise ValueError("trace: missing key 'ee_quat' (needed with goal_quat)")
+
+        # Cut at the first non-finite tick: a numerical failure.
+        bad = np.zeros(T, dtype=bool)
+        for a in arrays.values():
+            finite = np.isfinite(a)
+            bad |= ~(finite if a.ndim == 1 else finite.all(axis=1))
+        if bad.any():
+            failed = True
+            T = int(np.argmax(bad))
+            arrays = {k: a[:T] for k, a in arrays.items()}
+        if "ee_quat" in arrays and np.any(np.linalg.norm(arrays["ee_quat"], axis=1) < 1e-9):
+            raise ValueError("trace['ee_quat']: contains a zero quaternion")
+        if T > 1 and np.any(np.diff(arrays["time"]) < 0.0):
+            raise ValueError("trace['time']: must be non-decreasing")
+
+    jr = None
+    if joint_range is not None:
+        try:
+            jr = np.asarray(joint_range, dtype=float)
+        except (TypeError, ValueError):
+            raise ValueError("joint_range: cannot be converted to a float array") from None
+        if jr.ndim != 2 or jr.shape[1] != 2 or (not empty_mapping and jr.shape[0] != n):
+            raise ValueError(f"joint_range: expected shape ({n}, 2), got {jr.shape}")
+        if np.any(np.isnan(jr)) or np.any(jr[:, 0] > jr[:, 1]):
+            raise ValueError("joint_range: needs lower <= upper and no NaN")
+
+    # ---------------------------------------------------------------- final-state metrics
+    out: dict[str, float | int | bool | None] = dict.fromkeys(METRIC_NAMES)
+    out.update(
+        fluctuation_count=0,
+        fluctuation_amplitude=0.0,
+        degenerate_speed_rms=0.0,
+        degenerate_joint_travel=0.0,
+        self_motion=0.0,
+        joint_limit_hits=0,
+    )
+    x_final = fe if fe is not None else (arrays["ee"][-1] if T else None)
+    if x_final is not None:
+        final_distance = float(np.linalg.norm(x_final - goal_arr))
+        out["final_distance"] = final_distance
+        out["excess_distance"] = final_distance - d_opt
+    if gq is not None:
+        q_final = fq if fq is not None else (arrays["ee_quat"][-1] if T else None)
+        if q_final is not None:
+            out["final_orientation_error"] = float(quaternion_angle(q_final, gq))
+    out["numerical_failure"] = failed
+    if T == 0:
+        return out
+
+    time = arrays["time"]
+    ee = arrays["ee"]
+    qvel = arrays["qvel"]
+    sigma_min = arrays["sigma_min"]
+    dist = np.linalg.norm(ee - goal_arr, axis=1)
+
+    # ---------------------------------------------------------------- convergence
+    outside = np.flatnonzero(np.abs(dist - d_opt) >= tol)
+    if outside.size == 0:
+        out["settling_time"] = float(time[0])
+    elif outside[-1] < T - 1:
+        out["settling_time"] = float(time[outside[-1] + 1])
+
+    # ---------------------------------------------------------------- singular band
+    band = sigma_min < sigma_s
+    if band.any():
+        k_sing = int(np.argmax(band))
+        out["time_to_singular"] = float(time[k_sing])
+        reversals, swing = count_reversals(dist[k_sing:], delta)
+        out["fluctuation_count"] = reversals // 2
+        out["fluctuation_amplitude"] = swing
+        ds = arrays["degenerate_speed"][band]
+        out["degenerate_speed_rms"] = float(np.sqrt(np.mean(ds * ds)))
+    if "sigma" in arrays and "singular_speed" in arrays:
+        sing = arrays["sigma"] < sigma_s
+        travel = float(np.sum(np.abs(arrays["singular_speed"])[sing]) * dt)
+    else:
+        travel = float(np.sum(np.abs(arrays["degenerate_speed"][band])) * dt)
+    out["degenerate_joint_travel"] = travel
+
+    # ---------------------------------------------------------------- joint motion
+    joint_speed = np.linalg.norm(qvel, axis=1)
+    out["final_joint_speed"] = float(joint_speed[-1])
+    out["peak_joint_speed"] = float(np.max(joint_speed))
+    torque = arrays["torque"]
+    out["peak_torque"] = float(np.max(np.abs(torque))) if torque.size else 0.0
+
+    if T >= 2:
+        lin = _tick_speed(np.linalg.norm(np.diff(ee, axis=0), axis=1) / dt)
+        still = lin < v_still
+        if "ee_quat" in arrays:
+            quat = arrays["ee_quat"]
+            ang = _tick_speed(quaternion_angle(quat[1:], quat[:-1]) / dt)
+            still &= ang < w_still
+        out["self_motion"] = float(np.sum(joint_speed[still]) * dt)
+
+    if jr is not None:
+        q = arrays["qpos"]
+        at_lower = q <= jr[:, 0] + JOINT_LIMIT_TOLERANCE
+        at_upper = q >= jr[:, 1] - JOINT_LIMIT_TOLERANCE
+        out["joint_limit_hits"] = _limit_entries(at_lower) + _limit_entries(at_upper)
+
+    return out

@@ -1,0 +1,400 @@
+"""Metrics on synthetic signals whose answers can be counted by hand."""
+
+from __future__ import annotations
+
+import itertools
+import json
+import math
+
+import numpy as np
+import pytest
+
+from drrac_gym.metrics import (
+    METRIC_NAMES,
+    concatenate_ticks,
+    count_reversals,
+    episode_metrics,
+    quaternion_angle,
+    reversal_indices,
+)
+
+DT = 0.005
+GOAL = np.array([0.0, 1.2])
+
+
+def make_trace(
+    T: int = 200,
+    *,
+    dist=None,
+    sigma_min=None,
+    qvel=None,
+    qpos=None,
+    degenerate_speed=None,
+    torque=None,
+    ee=None,
+) -> dict[str, np.ndarray]:
+    """A two-joint, planar trace: by default at rest, 0.2 m below the goal, far from singular."""
+    if ee is None:
+        d = np.full(T, 0.2) if dist is None else np.asarray(dist, dtype=float)
+        ee = GOAL - np.outer(d, [0.0, 1.0])
+    return {
+        "time": np.arange(T) * DT,
+        "ee": np.asarray(ee, dtype=float),
+        "qpos": np.zeros((T, 2)) if qpos is None else np.asarray(qpos, dtype=float),
+        "qvel": np.zeros((T, 2)) if qvel is None else np.asarray(qvel, dtype=float),
+        "sigma_min": np.full(T, 0.5) if sigma_min is None else np.asarray(sigma_min, float),
+        "degenerate_speed": (
+            np.zeros(T) if degenerate_speed is None else np.asarray(degenerate_speed, float)
+        ),
+        "torque": np.zeros((T, 2)) if torque is None else np.asarray(torque, dtype=float),
+    }
+
+
+def metrics(trace, optimal=0.0, **kw):
+    return episode_metrics(trace, GOAL, optimal, control_period=DT, **kw)
+
+
+def decaying_halfwaves(a0: float, ratio: float, waves: int, samples: int = 50) -> np.ndarray:
+    """Cosine half-waves between exact extrema +a0, -a1, +a2, ... with a_k = a0 * ratio**k."""
+    amps = a0 * ratio ** np.arange(waves + 1)
+    ext = amps * (-1.0) ** np.arange(waves + 1)
+    s = np.linspace(0.0, 1.0, samples, endpoint=False)
+    w = 0.5 * (1.0 - np.cos(np.pi * s))  # 0 -> 1, monotone
+    parts = [ext[k] + (ext[k + 1] - ext[k]) * w for k in range(waves)]
+    return np.concatenate(parts + [ext[-1:]])
+
+
+# ----------------------------------------------------------------------------- hysteresis
+
+
+# Extrema 1, -1/2, 1/4, -1/8, ...: the swing after extremum k is 1.5 * 0.5**k, so extremum
+# k >= 1 is a reversal point iff 1.5 * 0.5**k >= delta. The start is never a reversal point.
+@pytest.mark.parametrize(
+    ("delta", "reversals", "swing"),
+    [
+        (0.5, 1, 0.0),  # k = 1 only (0.75); one reversal, no swing between two
+        (0.3, 2, 0.75),  # k = 1, 2 (0.75, 0.375)
+        (0.1, 3, 0.75),  # k = 1..3 (.., 0.1875)
+        (0.05, 4, 0.75),  # k = 1..4 (.., 0.09375)
+    ],
+)
+def test_decaying_sinusoid_reversals(delta, reversals, swing):
+    x = decaying_halfwaves(1.0, 0.5, waves=10)
+    assert count_reversals(x, delta) == (reversals, pytest.approx(swing))
+    assert count_reversals(x, delta)[1] == pytest.approx(swing)
+
+
+def test_piecewise_extrema_by_hand():
+    # extrema 1, 0, 0.8, 0.1, 0.5, 0.3, 0.35 with delta 0.1: reversals at 0, 0.8, 0.1, 0.5;
+    # the last move 0.3 -> 0.35 is below delta. Swings 0.8, 0.7, 0.4.
+    ext = [1.0, 0.0, 0.8, 0.1, 0.5, 0.3, 0.35]
+    x = np.concatenate([np.linspace(a, b, 20, endpoint=False) for a, b in itertools.pairwise(ext)])
+    x = np.append(x, ext[-1])
+    idx = reversal_indices(x, 0.1)
+    assert x[idx] == pytest.approx([0.0, 0.8, 0.1, 0.5])
+    reversals, swing = count_reversals(x, 0.1)
+    assert (reversals, reversals // 2) == (4, 2)
+    assert swing == pytest.approx(0.8)
+
+
+def test_monotone_and_small_noise_count_nothing():
+    t = np.linspace(0.0, 2.0, 400)
+    assert count_reversals(np.exp(-3.0 * t), 1e-4) == (0, 0.0)
+    rng = np.random.default_rng(0)
+    noise = 0.5 + rng.uniform(-0.49e-3, 0.49e-3, size=1000)  # peak-to-peak < 1e-3
+    assert count_reversals(noise, 1e-3) == (0, 0.0)
+    assert count_reversals(np.full(10, 3.0), 1e-3) == (0, 0.0)
+    assert count_reversals(np.zeros(0), 1e-3) == (0, 0.0)
+    assert count_reversals(np.ones(1), 1e-3) == (0, 0.0)
+
+
+def test_noise_on_a_monotone_approach_counts_nothing():
+    rng = np.random.default_rng(1)
+    x = np.linspace(1.0, 0.0, 2000) + rng.uniform(-0.4e-3, 0.4e-3, size=2000)
+    assert count_reversals(x, 1e-3)[0] == 0
+
+
+@pytest.mark.parametrize("delta", [0.0, -1.0, math.nan])
+def test_count_reversals_bad_delta(delta):
+    with pytest.raises(ValueError, match="delta"):
+        count_reversals(np.arange(5.0), delta)
+
+
+def test_count_reversals_bad_signal():
+    with pytest.raises(ValueError, match="signal"):
+        count_reversals(np.zeros((3, 2)), 0.1)
+    with pytest.raises(ValueError, match="signal"):
+        count_reversals(np.array([0.0, np.nan]), 0.1)
+
+
+# ----------------------------------------------------------------------------- episode metrics
+
+
+def test_keys_types_and_json():
+    m = metrics(make_trace())
+    assert tuple(m) == METRIC_NAMES
+    json.dumps(m)
+    for v in m.values():
+        assert v is None or type(v) in (float, int, bool)
+    assert type(m["fluctuation_count"]) is int
+    assert type(m["joint_limit_hits"]) is int
+    assert m["numerical_failure"] is False
+
+
+def test_fluctuation_counted_only_after_singular_contact():
+    T = 1000
+    osc = decaying_halfwaves(0.01, 0.5, waves=10, samples=40)  # 401 samples
+    # approach (monotone), then the oscillation starting at a local maximum of d
+    approach = np.linspace(0.3, 0.01 + 0.01, T - osc.size, endpoint=False)
+    dist = np.concatenate([approach, 0.01 + osc])
+    sigma_min = np.full(T, 0.5)
+    sigma_min[T - osc.size :] = 0.001
+    trace = make_trace(T, dist=dist, sigma_min=sigma_min)
+    # delta 1e-3: swings 1.5e-2 * 0.5**k >= 1e-3 for k = 1..3 -> 3 reversals -> 1 oscillation
+    m = metrics(trace, optimal=0.01, fluctuation_delta=1e-3)
+    assert m["time_to_singular"] == pytest.approx((T - osc.size) * DT)
+    assert m["fluctuation_count"] == 1
+    assert m["fluctuation_amplitude"] == pytest.approx(0.0075)
+    # never singular: nothing counted even though d oscillates
+    m = metrics(make_trace(T, dist=dist), optimal=0.01, fluctuation_delta=1e-3)
+    assert m["time_to_singular"] is None
+    assert (m["fluctuation_count"], m["fluctuation_amplitude"]) == (0, 0.0)
+
+
+def test_monotone_approach_has_no_fluctuation():
+    T = 400
+    dist = 0.3 * np.exp(-5.0 * np.arange(T) * DT)
+    m = metrics(make_trace(T, dist=dist, sigma_min=np.full(T, 0.001)))
+    assert m["time_to_singular"] == 0.0
+    assert (m["fluctuation_count"], m["fluctuation_amplitude"]) == (0, 0.0)
+
+
+@pytest.mark.parametrize(("d0", "lam", "tol"), [(0.3, 5.0, 2e-3), (0.1, 2.0, 1e-4)])
+def test_settling_time_of_exponential(d0, lam, tol):
+    T = 2000
+    dist = d0 * np.exp(-lam * np.arange(T) * DT)
+    m = metrics(make_trace(T, dist=dist), settle_tolerance=tol)
+    assert abs(m["settling_time"] - math.log(d0 / tol) / lam) <= DT
+    assert m["final_distance"] == pytest.approx(dist[-1])
+    assert m["excess_distance"] == pytest.approx(dist[-1])
+
+
+def test_settling_relative_to_optimal_and_never():
+    T = 100
+    # settles at the optimal distance 0.05 from an unreachable goal, from tick 60 on
+    dist = np.where(np.arange(T) < 60, 0.2, 0.0505)
+    m = metrics(make_trace(T, dist=dist), optimal=0.05)
+    assert m["settling_time"] == pytest.approx(60 * DT)
+    assert m["excess_distance"] == pytest.approx(0.0005)
+    # leaves the band at the last tick: never settled
+    dist[-1] = 0.2
+    assert metrics(make_trace(T, dist=dist), optimal=0.05)["settling_time"] is None
+    # within the band from the first tick
+    assert metrics(make_trace(T, dist=np.full(T, 0.05)), optimal=0.05)["settling_time"] == 0.0
+
+
+def test_final_ee_overrides_last_tick():
+    m = metrics(make_trace(), final_ee=GOAL + [0.0, 0.1])
+    assert m["final_distance"] == pytest.approx(0.1)
+
+
+def test_self_motion_constant_joint_speed_still_tip():
+    T = 300
+    qvel = np.tile([3.0, -4.0], (T, 1))  # |q̇| = 5 rad/s, tip still
+    m = metrics(make_trace(T, qvel=qvel))
+    assert m["self_motion"] == pytest.approx(5.0 * T * DT)
+    assert m["final_joint_speed"] == pytest.approx(5.0)
+    assert m["peak_joint_speed"] == pytest.approx(5.0)
+
+
+def test_self_motion_only_while_still():
+    T = 300
+    qvel = np.tile([0.0, 2.0], (T, 1))
+    y = np.zeros(T)
+    y[:100] = 0.1 * np.arange(100) * DT  # tip moving at 0.1 m/s for the first 100 ticks
+    y[100:] = y[99]
+    ee = GOAL + np.column_stack([np.zeros(T), y - 0.5])
+    m = metrics(make_trace(T, ee=ee, qvel=qvel))
+    # tick 99 averages 0.1 m/s and 0 m/s: moving; ticks 100..299 still
+    assert m["self_motion"] == pytest.approx(2.0 * 200 * DT)
+
+
+def test_self_motion_with_rotating_flange_is_not_self_motion():
+    T = 200
+    goal = np.array([0.0, 0.15, 0.86])
+    w = 0.5  # rad/s about z, above still_angular_speed
+    ang = w * np.arange(T) * DT
+    quat = np.column_stack([np.cos(ang / 2), np.zeros(T), np.zeros(T), np.sin(ang / 2)])
+    trace = make_trace(T, ee=np.tile(goal, (T, 1)), qvel=np.tile([1.0, 0.0], (T, 1)))
+    trace["ee_quat"] = quat
+    m = episode_metrics(trace, goal, 0.0, control_period=DT, goal_quat=[1, 0, 0, 0])
+    assert m["self_motion"] == 0.0
+    assert m["final_orientation_error"] == pytest.approx(ang[-1])
+    trace["ee_quat"] = np.tile([0.0, 0.0, 0.0, 1.0], (T, 1))  # fixed orientation: still
+    m = episode_metrics(trace, goal, 0.0, control_period=DT, goal_quat=[1, 0, 0, 0])
+    assert m["self_motion"] == pytest.approx(1.0 * T * DT)
+    assert m["final_orientation_error"] == pytest.approx(math.pi)
+
+
+def test_degenerate_speed_rms_and_travel():
+    T = 100
+    sigma_min = np.full(T, 0.5)
+    sigma_min[40:] = 0.01  # 60 ticks in the band
+    ds = np.full(T, 9.0)
+    ds[40:] = 2.0
+    trace = make_trace(T, sigma_min=sigma_min, degenerate_speed=ds)
+    m = metrics(trace)
+    assert m["degenerate_speed_rms"] == pytest.approx(2.0)
+    assert m["degenerate_joint_travel"] == pytest.approx(2.0 * 60 * DT)  # fallback
+    # with all singular values: both directions in the band over the last 20 ticks
+    sigma = np.column_stack([np.full(T, 0.9), sigma_min])
+    sigma[80:, 0] = 0.015
+    trace["sigma"] = sigma
+    trace["singular_speed"] = np.tile([1.0, 2.0], (T, 1))
+    m = metrics(trace)
+    assert m["degenerate_joint_travel"] == pytest.approx((2.0 * 60 + 1.0 * 20) * DT)
+
+
+def test_peak_torque():
+    torque = np.zeros((50, 2))
+    torque[10, 1] = -7.5
+    torque[20, 0] = 3.0
+    assert metrics(make_trace(50, torque=torque))["peak_torque"] == 7.5
+
+
+def test_joint_limit_hits_counts_entries_not_ticks():
+    T = 12
+    q = np.zeros((T, 2))
+    q[2:5, 0] = 1.0  # enters the upper limit once, stays 3 ticks
+    q[7, 0] = 1.0 + 1e-3  # over the limit: a second entry
+    q[9:11, 0] = -1.0 + 5e-7  # within 1e-6 of the lower limit: a third entry
+    q[:, 1] = -2.0  # starts at and stays at a limit: no entry
+    m = metrics(make_trace(T, qpos=q), joint_range=[[-1.0, 1.0], [-2.0, 2.0]])
+    assert m["joint_limit_hits"] == 3
+    assert metrics(make_trace(T, qpos=q))["joint_limit_hits"] == 0
+
+
+# ----------------------------------------------------------------------------- degenerate traces
+
+
+@pytest.mark.parametrize("trace", [{}, make_trace(0)], ids=["empty-mapping", "zero-ticks"])
+def test_empty_trace(trace):
+    m = metrics(trace, numerical_failure=True)
+    assert tuple(m) == METRIC_NAMES
+    assert m["final_distance"] is None and m["excess_distance"] is None
+    assert m["settling_time"] is None and m["time_to_singular"] is None
+    assert m["final_joint_speed"] is None and m["peak_joint_speed"] is None
+    assert m["peak_torque"] is None and m["final_orientation_error"] is None
+    assert (m["fluctuation_count"], m["fluctuation_amplitude"]) == (0, 0.0)
+    assert m["self_motion"] == m["degenerate_joint_travel"] == m["degenerate_speed_rms"] == 0.0
+    assert m["joint_limit_hits"] == 0 and m["numerical_failure"] is True
+    json.dumps(m)
+    m = metrics(trace, final_ee=GOAL + [0.0, 0.3], optimal=0.1)
+    assert m["final_distance"] == pytest.approx(0.3)
+    assert m["excess_distance"] == pytest.approx(0.2)
+
+
+def test_one_tick_trace():
+    trace = make_trace(1, qvel=[[0.0, 1.0]], sigma_min=[0.001], degenerate_speed=[1.0])
+    m = metrics(trace)
+    assert m["final_distance"] == pytest.approx(0.2)
+    assert m["time_to_singular"] == 0.0
+    assert m["self_motion"] == 0.0
+    assert m["fluctuation_count"] == 0
+    assert m["degenerate_joint_travel"] == pytest.approx(DT)
+    assert m["final_joint_speed"] == m["peak_joint_speed"] == 1.0
+
+
+def test_constant_trace_has_no_nan():
+    m = metrics(make_trace(50, sigma_min=np.full(50, 0.0)), optimal=0.2)
+    for v in m.values():
+        assert v is None or not (isinstance(v, float) and math.isnan(v))
+    assert m["settling_time"] == 0.0 and m["fluctuation_count"] == 0
+
+
+def test_non_finite_trace_is_cut_and_flagged():
+    T = 100
+    qvel = np.tile([0.0, 1.0], (T, 1))
+    qvel[60:] = np.nan
+    m = metrics(make_trace(T, qvel=qvel))
+    assert m["numerical_failure"] is True
+    assert m["self_motion"] == pytest.approx(60 * DT)
+    assert m["peak_joint_speed"] == 1.0
+
+
+def test_concatenate_ticks():
+    steps = [make_trace(3), make_trace(0), make_trace(4)]
+    trace = concatenate_ticks(steps)
+    assert trace["ee"].shape == (7, 2) and trace["time"].shape == (7,)
+    assert concatenate_ticks([]) == {}
+    with pytest.raises(ValueError, match="torque"):
+        concatenate_ticks(
+            [make_trace(2), {k: v for k, v in make_trace(2).items() if k != "torque"}]
+        )
+
+
+def test_quaternion_angle():
+    q = [math.cos(0.3), 0.0, math.sin(0.3), 0.0]  # 0.6 rad about y
+    assert quaternion_angle(q, [1, 0, 0, 0]) == pytest.approx(0.6)
+    assert quaternion_angle(np.negative(q), [1, 0, 0, 0]) == pytest.approx(0.6)
+    assert quaternion_angle([1, 0, 0, 0], [1, 0, 0, 0]) == 0.0
+
+
+# ----------------------------------------------------------------------------- bad input
+
+
+@pytest.mark.parametrize(
+    "key", ["time", "ee", "qpos", "qvel", "sigma_min", "degenerate_speed", "torque"]
+)
+def test_missing_key(key):
+    trace = make_trace(10)
+    del trace[key]
+    with pytest.raises(ValueError, match=key):
+        metrics(trace)
+
+
+@pytest.mark.parametrize("key", ["ee", "qvel", "sigma_min", "torque", "qpos"])
+def test_inconsistent_length(key):
+    trace = make_trace(10)
+    trace[key] = trace[key][:7]
+    with pytest.raises(ValueError, match=key):
+        metrics(trace)
+
+
+@pytest.mark.parametrize(
+    ("kwargs", "name"),
+    [
+        ({"control_period": 0.0}, "control_period"),
+        ({"control_period": -0.01}, "control_period"),
+        ({"control_period": math.inf}, "control_period"),
+        ({"fluctuation_delta": 0.0}, "fluctuation_delta"),
+        ({"sigma_singular": -1.0}, "sigma_singular"),
+        ({"still_speed": math.nan}, "still_speed"),
+        ({"settle_tolerance": -1.0}, "settle_tolerance"),
+        ({"joint_range": [[0.0, 1.0]]}, "joint_range"),
+        ({"joint_range": [[1.0, 0.0], [0.0, 1.0]]}, "joint_range"),
+        ({"goal_quat": [0, 0, 0, 0]}, "goal_quat"),
+        ({"goal_quat": [1, 0, 0, 0]}, "ee_quat"),
+        ({"final_ee": [0.0, 0.0, 0.0]}, "final_ee"),
+    ],
+)
+def test_bad_parameters(kwargs, name):
+    kw = {"control_period": DT} | kwargs
+    with pytest.raises(ValueError, match=name):
+        episode_metrics(make_trace(10), GOAL, 0.0, **kw)
+
+
+def test_bad_goal_and_optimal_distance():
+    with pytest.raises(ValueError, match="goal"):
+        episode_metrics(make_trace(10), [0.0, 1.0, 2.0], 0.0, control_period=DT)
+    with pytest.raises(ValueError, match="optimal_distance"):
+        episode_metrics(make_trace(10), GOAL, -0.1, control_period=DT)
+    with pytest.raises(TypeError, match="trace"):
+        episode_metrics([1, 2, 3], GOAL, 0.0, control_period=DT)
+
+
+def test_decreasing_time():
+    trace = make_trace(10)
+    trace["time"] = trace["time"][::-1].copy()
+    with pytest.raises(ValueError, match="time"):
+        metrics(trace)
