@@ -84,6 +84,16 @@ def test_decaying_sinusoid_reversals(delta, reversals, swing):
     assert count_reversals(x, delta)[1] == pytest.approx(swing)
 
 
+def test_sampled_damped_cosine():
+    # e^{-t} cos(2 pi t): extrema at t = k/2 - 0.0251 (tan 2 pi t = -1/(2 pi)) of size
+    # 1.0127 e^{-k/2}; the swing after extremum k is 1.627 e^{-k/2}: 0.134 for k = 5, 0.081 for
+    # k = 6. With delta 0.1: reversals at k = 1..5; the largest swing is the first one.
+    t = np.arange(0.0, 5.0, 1e-3)
+    reversals, swing = count_reversals(np.exp(-t) * np.cos(2 * np.pi * t), 0.1)
+    assert (reversals, reversals // 2) == (5, 2)
+    assert swing == pytest.approx(1.627 * math.exp(-0.5), rel=1e-3)
+
+
 def test_piecewise_extrema_by_hand():
     # extrema 1, 0, 0.8, 0.1, 0.5, 0.3, 0.35 with delta 0.1: reversals at 0, 0.8, 0.1, 0.5;
     # the last move 0.3 -> 0.35 is below delta. Swings 0.8, 0.7, 0.4.
@@ -327,6 +337,8 @@ def test_concatenate_ticks():
     trace = concatenate_ticks(steps)
     assert trace["ee"].shape == (7, 2) and trace["time"].shape == (7,)
     assert concatenate_ticks([]) == {}
+    with pytest.raises(TypeError, match="ticks"):
+        concatenate_ticks(make_trace(2))
     with pytest.raises(ValueError, match="torque"):
         concatenate_ticks(
             [make_trace(2), {k: v for k, v in make_trace(2).items() if k != "torque"}]
