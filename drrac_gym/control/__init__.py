@@ -32,13 +32,13 @@ from .laws import (
 )
 
 __all__ = [
+    "LAW_NAMES",
+    "ORIENTATION_FORMS",
     "ConstantDamping",
     "DampingSchedule",
-    "LAW_NAMES",
     "LawResult",
     "LinWuDamping",
     "NakamuraDamping",
-    "ORIENTATION_FORMS",
     "ResolvedAccelerationController",
     "as_damping",
     "damped_pinv",

@@ -12,12 +12,12 @@ import numpy as np
 
 __all__ = [
     "ORIENTATION_FORMS",
-    "task_acceleration",
-    "quat_multiply",
-    "quat_conjugate",
-    "orientation_error",
-    "orientation_energy",
     "lyapunov_function",
+    "orientation_energy",
+    "orientation_error",
+    "quat_conjugate",
+    "quat_multiply",
+    "task_acceleration",
 ]
 
 ORIENTATION_FORMS: tuple[str, ...] = ("theta", "tan_half", "sin", "sin_half")

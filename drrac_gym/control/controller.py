@@ -4,7 +4,7 @@ from __future__ import annotations
 
 import math
 import numbers
-from typing import Callable
+from collections.abc import Callable
 
 import numpy as np
 
@@ -12,6 +12,9 @@ from .damping import DampingSchedule, LinWuDamping, as_damping
 from .laws import LAW_NAMES, LawResult, _solve, rac_acceleration
 
 __all__ = ["ResolvedAccelerationController"]
+
+
+_DEFAULT_DAMPING = LinWuDamping()
 
 
 def _check_dt(dt: object) -> float:
@@ -27,7 +30,7 @@ def _check_C(C: object) -> float | np.ndarray:
     if C is None:
         raise ValueError(f"{msg}; it has no default (e.g. C = K_D or 1/dt), got None")
     if isinstance(C, bool):
-        raise ValueError(f"{msg}, got {C!r}")
+        raise TypeError(f"{msg}, got {C!r}")
     try:
         arr = np.array(C, dtype=float)
     except (TypeError, ValueError):
@@ -56,12 +59,12 @@ class ResolvedAccelerationController:
     Calling it with J (m, n), a* (m,) and q̇ (n,) [rad/s] returns the law's ``LawResult``.
     """
 
-    __slots__ = ("_law", "_damping", "_dt", "_C", "_fn")
+    __slots__ = ("_C", "_damping", "_dt", "_fn", "_law")
 
     def __init__(
         self,
         law: str,
-        damping: float | DampingSchedule = LinWuDamping(),
+        damping: float | DampingSchedule = _DEFAULT_DAMPING,
         dt: float = 0.005,
         C: float | np.ndarray | None = None,
     ) -> None:

@@ -15,9 +15,9 @@ from dataclasses import dataclass
 from typing import Protocol, runtime_checkable
 
 __all__ = [
+    "ConstantDamping",
     "DampingSchedule",
     "LinWuDamping",
-    "ConstantDamping",
     "NakamuraDamping",
     "as_damping",
 ]

@@ -19,7 +19,8 @@ evaluated with the Moore–Penrose pseudo-inverse.
 
 from __future__ import annotations
 
-from typing import Callable, NamedTuple, Union
+from collections.abc import Callable
+from typing import NamedTuple
 
 import numpy as np
 
@@ -27,15 +28,15 @@ __all__ = [
     "LAW_NAMES",
     "LawResult",
     "damped_pinv",
-    "rac_acceleration",
     "darac_acceleration",
     "drrac_acceleration",
+    "rac_acceleration",
     "wampler_leifer_acceleration",
 ]
 
 LAW_NAMES: tuple[str, ...] = ("rac", "darac", "drrac", "wampler_leifer")
 
-Damping = Union[float, Callable[[float], float]]
+Damping = float | Callable[[float], float]
 
 _EPS = float(np.finfo(np.float64).eps)
 
