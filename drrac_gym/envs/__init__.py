@@ -1,0 +1,17 @@
+"""Gymnasium environments; registered under the ``drrac_gym`` namespace on ``import drrac_gym``."""
+
+from __future__ import annotations
+
+from gymnasium.envs.registration import register, registry
+
+#: env id -> (entry point, max_episode_steps)
+ENV_SPECS: dict[str, tuple[str, int]] = {
+    "drrac_gym/TwoLink-v0": ("drrac_gym.envs.two_link:TwoLinkEnv", 60),
+}
+
+
+def register_envs() -> None:
+    """Register every env id of :data:`ENV_SPECS` (idempotent)."""
+    for env_id, (entry_point, max_steps) in ENV_SPECS.items():
+        if env_id not in registry:
+            register(id=env_id, entry_point=entry_point, max_episode_steps=max_steps)

@@ -1,0 +1,43 @@
+# Two commands on a fresh machine: `make demo` and `make test`. Both set up .venv themselves.
+PYTHON ?= python3
+VENV ?= .venv
+PY := $(VENV)/bin/python
+PIP := $(PY) -m pip
+# torch is pinned through constraints.txt: torch 2.13.0 is a CPU build on the project's machines;
+# installing it before stable-baselines3 keeps pip from pulling a CUDA build.
+PIP_INSTALL := $(PIP) install --quiet --disable-pip-version-check -c constraints.txt
+export MUJOCO_GL ?= osmesa
+export PYOPENGL_PLATFORM ?= osmesa
+
+.PHONY: demo test bench system-deps clean
+
+$(PY):
+	$(PYTHON) -m venv $(VENV)
+	$(PIP) install --quiet --disable-pip-version-check --upgrade pip
+
+$(VENV)/.base: pyproject.toml constraints.txt | $(PY)
+	$(PIP_INSTALL) -e .
+	touch $@
+
+$(VENV)/.dev: pyproject.toml constraints.txt | $(PY)
+	$(PIP_INSTALL) torch==2.13.0
+	$(PIP_INSTALL) -e '.[train,dev]'
+	touch $@ $(VENV)/.base
+
+# Headless rendering (MUJOCO_GL=osmesa) needs Debian's libosmesa6.
+system-deps:
+	@if [ "$(MUJOCO_GL)" = "osmesa" ] && ! ldconfig -p | grep -q libOSMesa; then \
+	  if [ "$$(id -u)" = 0 ]; then apt-get update -qq && apt-get install -y -qq libosmesa6 >/dev/null; \
+	  else echo "headless rendering needs libosmesa6: sudo apt-get install libosmesa6"; fi; fi
+
+demo: $(VENV)/.base
+	$(VENV)/bin/drrac-gym reproduce --out out/reproduce
+
+test: $(VENV)/.dev system-deps
+	$(PY) -m pytest
+
+bench: $(VENV)/.base
+	$(PY) benchmarks/bench_envs.py
+
+clean:
+	rm -rf $(VENV) out build dist *.egg-info

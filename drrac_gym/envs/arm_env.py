@@ -1,0 +1,443 @@
+"""The base environment: a MuJoCo arm under a resolved-acceleration controller.
+
+One env step runs ``ticks_per_step`` control ticks. At each tick the controller measures the
+state, forms the Cartesian command a* (eq. 6, or eqs. 37–38 with a speed limit) towards the
+commanded target, and its law (RAC, DARAC eq. 12, DRRAC eq. 24, Wampler–Leifer eq. 14) turns it
+into a joint acceleration q̈*. Inside the tick, the computed torque τ = M(q) q̈* + f(q, q̇)
+(eqs. 3–5) is recomputed from the current state at every physics step (``torque_hold="physics"``,
+the paper's ideal inner loop) or held for the whole tick (``torque_hold="control"``).
+
+The loop keeps one invariant: whenever control code runs, ``mj_step1`` (positions, velocities,
+mass matrix, bias forces) is up to date for the current state, and ``mj_step2`` integrates.
+"""
+
+from __future__ import annotations
+
+import os
+from collections.abc import Callable
+from typing import Any, ClassVar
+
+import gymnasium as gym
+import mujoco
+import numpy as np
+from gymnasium import spaces
+from gymnasium.utils import EzPickle
+
+from drrac_gym.control import (
+    LAW_NAMES,
+    LinWuDamping,
+    ResolvedAccelerationController,
+    as_damping,
+    task_acceleration,
+)
+from drrac_gym.envs import validation as check
+from drrac_gym.robots.workspace import Workspace
+
+ASSETS = os.path.join(os.path.dirname(__file__), "assets")
+
+CONTROLLERS = LAW_NAMES
+TORQUE_HOLDS = ("physics", "control")
+ACTION_MODES = ("absolute", "goal_offset", "delta")
+RENDER_MODES = ("human", "rgb_array")
+RESET_OPTIONS = ("q0", "qd0", "ee0", "branch", "goal")
+
+#: Joint speed (rad/s) beyond which the simulation counts as numerically failed.
+FAILURE_JOINT_SPEED = 1.0e3
+
+
+class ResolvedAccelerationArmEnv(gym.Env, EzPickle):
+    """Base class of the drrac_gym envs; subclasses set the class attributes below and may override
+    the ``_task_*`` hooks (position task by default). See :class:`TwoLinkEnv` for the tables."""
+
+    metadata: ClassVar[dict[str, Any]] = {"render_modes": list(RENDER_MODES), "render_fps": 20}
+
+    xml_file: ClassVar[str]
+    ee_site: ClassVar[str] = "ee"
+    #: Task-space dimension m (rows of the task Jacobian).
+    task_dim: ClassVar[int]
+    #: Components of the end-effector position reported as ``ee`` (2 planar, 3 spatial).
+    position_dim: ClassVar[int]
+    #: Indices of the joints driven by the resolved-acceleration law; the others are held by a
+    #: joint-space computed-torque PD at their reset angle.
+    driven_joints: ClassVar[tuple[int, ...]]
+    #: World position (m) of the base frame's origin; its axes are the world's.
+    base_position: ClassVar[tuple[float, float, float]] = (0.0, 0.0, 0.0)
+    #: Target box of the ``"absolute"`` action mode, base frame (m).
+    target_low: ClassVar[np.ndarray]
+    target_high: ClassVar[np.ndarray]
+    default_kp: ClassVar[float]
+    default_kd: ClassVar[float]
+    default_control_period: ClassVar[float]
+    default_physics_timestep: ClassVar[float] = 0.001
+    default_ticks_per_step: ClassVar[int]
+    default_camera: ClassVar[str | None] = None
+    #: Default step of the ``"goal_offset"`` and ``"delta"`` modes (m per unit action).
+    goal_offset_scale: ClassVar[float] = 0.3
+    delta_scale: ClassVar[float] = 0.05
+    #: Held joints' PD gains (1/s², 1/s).
+    hold_kp: ClassVar[float] = 64.0
+    hold_kd: ClassVar[float] = 16.0
+    #: σ_min below which the arm is in the singular band (where Lin–Wu damping is at its maximum).
+    singular_band: ClassVar[float] = 0.02
+
+    workspace: Workspace
+
+    def __init__(
+        self,
+        *,
+        controller: str = "drrac",
+        damping: float | Callable[[float], float] | None = None,
+        kp: float | np.ndarray | None = None,
+        kd: float | np.ndarray | None = None,
+        max_speed: float | None = None,
+        control_period: float | None = None,
+        physics_timestep: float | None = None,
+        ticks_per_step: int | None = None,
+        torque_hold: str = "physics",
+        action_mode: str = "absolute",
+        action_scale: float | None = None,
+        unreachable_fraction: float = 0.5,
+        degenerate_speed_penalty: float = 0.01,
+        target_jump_penalty: float = 0.05,
+        render_mode: str | None = None,
+        width: int = 480,
+        height: int = 480,
+        camera: str | int | None = None,
+    ) -> None:
+        EzPickle.__init__(
+            self, controller=controller, damping=damping, kp=kp, kd=kd, max_speed=max_speed,
+            control_period=control_period, physics_timestep=physics_timestep,
+            ticks_per_step=ticks_per_step, torque_hold=torque_hold, action_mode=action_mode,
+            action_scale=action_scale, unreachable_fraction=unreachable_fraction,
+            degenerate_speed_penalty=degenerate_speed_penalty,
+            target_jump_penalty=target_jump_penalty, render_mode=render_mode, width=width,
+            height=height, camera=camera,
+        )
+        self.controller_name = check.choice("controller", controller, CONTROLLERS)
+        self.damping = LinWuDamping() if damping is None else as_damping(damping)
+        self.kp = check.gains("kp", self.default_kp if kp is None else kp, self.task_dim)
+        self.kd = check.gains("kd", self.default_kd if kd is None else kd, self.task_dim)
+        self.max_speed = None if max_speed is None else check.positive("max_speed", max_speed)
+        self.control_period = check.positive(
+            "control_period", self.default_control_period if control_period is None else control_period
+        )
+        self.physics_timestep = check.positive(
+            "physics_timestep",
+            self.default_physics_timestep if physics_timestep is None else physics_timestep,
+        )
+        self.substeps = check.sampling_ratio(
+            "control_period", self.control_period, "physics_timestep", self.physics_timestep
+        )
+        self.ticks_per_step = check.positive_int(
+            "ticks_per_step", self.default_ticks_per_step if ticks_per_step is None else ticks_per_step
+        )
+        self.torque_hold = check.choice("torque_hold", torque_hold, TORQUE_HOLDS)
+        self.action_mode = check.choice("action_mode", action_mode, ACTION_MODES)
+        default_scale = {"absolute": 1.0, "goal_offset": self.goal_offset_scale, "delta": self.delta_scale}
+        self.action_scale = (
+            default_scale[action_mode] if action_scale is None
+            else check.positive("action_scale", action_scale)
+        )
+        self.unreachable_fraction = check.fraction("unreachable_fraction", unreachable_fraction)
+        self.degenerate_speed_penalty = check.positive(
+            "degenerate_speed_penalty", degenerate_speed_penalty, allow_zero=True
+        )
+        self.target_jump_penalty = check.positive(
+            "target_jump_penalty", target_jump_penalty, allow_zero=True
+        )
+        if render_mode is not None:
+            check.choice("render_mode", render_mode, RENDER_MODES)
+        self.render_mode = render_mode
+        self.width = check.positive_int("width", width)
+        self.height = check.positive_int("height", height)
+        self.camera = self.default_camera if camera is None else camera
+
+        self.model = mujoco.MjModel.from_xml_path(os.path.join(ASSETS, self.xml_file))
+        self.model.opt.timestep = self.physics_timestep
+        self.data = mujoco.MjData(self.model)
+        self.dt = self.control_period * self.ticks_per_step
+        self.metadata = {**self.metadata, "render_fps": int(round(1.0 / self.dt))}
+        self.law = ResolvedAccelerationController(
+            self.controller_name, self.damping, self.control_period,
+            C=float(np.mean(self.kd)) if self.controller_name == "wampler_leifer" else None,
+        )
+
+        n = self.model.nv
+        self.n_joints = n
+        self._driven = np.asarray(self.driven_joints, dtype=np.intp)
+        self._held = np.setdiff1d(np.arange(n), self._driven)
+        self._all_driven = self._held.size == 0
+        self._site = self.model.site(self.ee_site).id
+        self._site_body = int(self.model.site_bodyid[self._site])
+        self._base = np.asarray(self.base_position, dtype=float)
+        self._jacp = np.zeros((3, n))
+        self._jacr = np.zeros((3, n))
+        self._jdotp = np.zeros((3, n))
+        self._qdd = np.zeros(n)
+        self._tau = np.zeros(n)
+        self._box_center = 0.5 * (self.target_high + self.target_low)
+        self._box_half = 0.5 * (self.target_high - self.target_low)
+        self._badqacc = int(mujoco.mjtWarning.mjWARN_BADQACC)
+
+        self.action_space = spaces.Box(-1.0, 1.0, shape=(self.target_low.size,), dtype=np.float32)
+        obs_size = 3 * n + 3 * self.position_dim + 1
+        self.observation_space = spaces.Box(-np.inf, np.inf, shape=(obs_size,), dtype=np.float32)
+
+        self.goal = np.zeros(self.target_low.size)
+        self.target = np.zeros(self.target_low.size)
+        self.optimal_distance = 0.0
+        self._q_hold = np.zeros(n)
+        self._renderer = None
+
+    # ------------------------------------------------------------------ task hooks
+    def _task_state(self) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
+        """End-effector position (p,), task Jacobian over the driven joints (m, n_driven), task
+        velocity ẋ (m,) and drift J̇q̇ (m,), all in the base frame, from the up-to-date data."""
+        m, d, p = self.model, self.data, self.position_dim
+        mujoco.mj_jacSite(m, d, self._jacp, None, self._site)
+        mujoco.mj_jacDot(m, d, self._jdotp, None, d.site_xpos[self._site], self._site_body)
+        jac = self._jacp[:p]
+        ee = d.site_xpos[self._site, :p] - self._base[:p]
+        return ee, jac[:, self._driven], jac @ d.qvel, self._jdotp[:p] @ d.qvel
+
+    def _task_error(self, ee: np.ndarray, target: np.ndarray) -> np.ndarray:
+        return target - ee
+
+    def _sample_start(self) -> np.ndarray:
+        raise NotImplementedError
+
+    def _sample_goal(self) -> np.ndarray:
+        raise NotImplementedError
+
+    def _inverse_kinematics(self, ee0: np.ndarray, branch: Any) -> np.ndarray:
+        raise NotImplementedError
+
+    # ------------------------------------------------------------------ Gymnasium API
+    def reset(
+        self, *, seed: int | None = None, options: dict[str, Any] | None = None
+    ) -> tuple[np.ndarray, dict[str, Any]]:
+        q0, qd0, goal = self._parse_reset_options(options)
+        super().reset(seed=seed)
+        if q0 is None:
+            q0 = self._sample_start()
+        if goal is None:
+            goal = self._sample_goal()
+        mujoco.mj_resetData(self.model, self.data)
+        self.data.qpos[:] = q0
+        self.data.qvel[:] = qd0
+        self._q_hold[:] = q0
+        mujoco.mj_forward(self.model, self.data)
+        self.goal = goal
+        self.optimal_distance = self.workspace.distance(goal[: self.position_dim])
+        ee = self._task_state()[0]
+        self.target = self._initial_target(ee)
+        obs, info = self._observe(numerical_failure=False)
+        info["action_clipped"] = False
+        return obs, info
+
+    def step(self, action: Any) -> tuple[np.ndarray, float, bool, bool, dict[str, Any]]:
+        action, clipped = self._parse_action(action)
+        previous_target = self.target
+        self.target = self._target_from_action(action)
+        ticks, failed = self._run_ticks(self.target)
+        obs, info = self._observe(numerical_failure=failed)
+        in_band = ticks["sigma_min"] < self.singular_band
+        degenerate = (
+            float(np.mean(ticks["degenerate_speed"] * in_band)) if in_band.size else 0.0
+        )
+        jump = float(np.linalg.norm(self.target[: self.position_dim] - previous_target[: self.position_dim]))
+        terms = {
+            "reward_distance": -(info["distance"] - self.optimal_distance),
+            "reward_degenerate_speed": -self.degenerate_speed_penalty * degenerate,
+            "reward_target_jump": -self.target_jump_penalty * jump,
+        }
+        reward = float(sum(terms.values()))
+        info.update(terms)
+        info["action_clipped"] = clipped
+        info["ticks"] = ticks
+        if self.render_mode == "human":
+            self.render()
+        return obs, reward, False, failed, info
+
+    def render(self) -> np.ndarray | None:
+        if self.render_mode is None:
+            gym.logger.warn("render() called without a render_mode; pass render_mode= to make()")
+            return None
+        if self._renderer is None:
+            from gymnasium.envs.mujoco.mujoco_rendering import MujocoRenderer
+
+            camera = {"camera_name": self.camera} if isinstance(self.camera, str) else {
+                "camera_id": self.camera}
+            self._renderer = MujocoRenderer(
+                self.model, self.data, width=self.width, height=self.height, **camera
+            )
+        return self._renderer.render(self.render_mode)
+
+    def close(self) -> None:
+        if self._renderer is not None:
+            self._renderer.close()
+            self._renderer = None
+
+    def action_from_target(self, target: Any) -> np.ndarray:
+        """The action (float32) that commands the physical ``target`` (base frame, m) in the env's
+        action mode. Raises ``ValueError`` if the target cannot be commanded (outside the box)."""
+        target = check.finite_vector("target", target, self.target_low.size)
+        if self.action_mode == "absolute":
+            action = (target - self._box_center) / self._box_half
+        elif self.action_mode == "goal_offset":
+            action = (target - self.goal) / self.action_scale
+        else:
+            action = (target - self.target) / self.action_scale
+        if np.any(np.abs(action) > 1.0 + 1e-9):
+            raise ValueError(
+                f"target {target.tolist()} cannot be commanded in action_mode={self.action_mode!r}: "
+                f"it needs action {action.tolist()}, outside [-1, 1]"
+            )
+        return np.clip(action, -1.0, 1.0).astype(np.float32)
+
+    # ------------------------------------------------------------------ internals
+    def _parse_reset_options(self, options: dict[str, Any] | None):
+        options = {} if options is None else options
+        if not isinstance(options, dict):
+            raise ValueError(f"options must be a dict, got {type(options).__name__}")
+        unknown = sorted(set(map(str, options)) - set(RESET_OPTIONS))
+        if unknown:
+            raise ValueError(
+                f"unknown reset option(s) {unknown}; allowed: {', '.join(RESET_OPTIONS)}"
+            )
+        n, size = self.n_joints, self.target_low.size
+        if "q0" in options and "ee0" in options:
+            raise ValueError("reset options q0 and ee0 are exclusive: give one of them")
+        q0 = None
+        if "q0" in options:
+            q0 = check.finite_vector("q0", options["q0"], n)
+        elif "ee0" in options:
+            ee0 = check.finite_vector("ee0", options["ee0"], size)
+            try:
+                q0 = self._inverse_kinematics(ee0, options.get("branch"))
+            except ValueError as err:
+                raise ValueError(f"reset option ee0: {err}") from None
+        elif "branch" in options:
+            raise ValueError("reset option branch only applies together with ee0")
+        qd0 = check.finite_vector("qd0", options.get("qd0", np.zeros(n)), n)
+        goal = check.finite_vector("goal", options["goal"], size) if "goal" in options else None
+        return q0, qd0, goal
+
+    def _parse_action(self, action: Any) -> tuple[np.ndarray, bool]:
+        try:
+            a = np.asarray(action, dtype=float)
+        except (TypeError, ValueError):
+            raise ValueError(f"action must be numeric with shape {self.action_space.shape}") from None
+        if a.shape != self.action_space.shape:
+            raise ValueError(f"action must have shape {self.action_space.shape}, got {a.shape}")
+        if not np.all(np.isfinite(a)):
+            raise ValueError(f"action must be finite, got {a.tolist()}")
+        clipped = bool(np.any(np.abs(a) > 1.0))
+        return (np.clip(a, -1.0, 1.0) if clipped else a), clipped
+
+    def _initial_target(self, ee: np.ndarray) -> np.ndarray:
+        return ee.copy()
+
+    def _target_from_action(self, action: np.ndarray) -> np.ndarray:
+        if self.action_mode == "absolute":
+            target = self._box_center + self._box_half * action
+        elif self.action_mode == "goal_offset":
+            target = self.goal + self.action_scale * action
+        else:
+            target = self.target + self.action_scale * action
+        return np.clip(target, self.target_low, self.target_high)
+
+    def _command(self, target: np.ndarray) -> tuple[np.ndarray, Any]:
+        """One control tick's law output: ee (p,) and the LawResult, from the current state."""
+        d = self.data
+        ee, jac, xdot, jdq = self._task_state()
+        a = task_acceleration(
+            self._task_error(ee, target), xdot, jdq, self.kp, self.kd, max_speed=self.max_speed,
+            speed_rows=slice(0, self.position_dim),
+        )
+        result = self.law(jac, a, d.qvel[self._driven] if not self._all_driven else d.qvel)
+        return ee, result
+
+    def _run_ticks(self, target: np.ndarray) -> tuple[dict[str, np.ndarray], bool]:
+        m, d, n, T = self.model, self.data, self.n_joints, self.ticks_per_step
+        mdim = self.task_dim
+        ticks = {
+            "time": np.empty(T), "ee": np.empty((T, self.position_dim)), "qpos": np.empty((T, n)),
+            "qvel": np.empty((T, n)), "sigma": np.empty((T, mdim)), "sigma_min": np.empty(T),
+            "singular_speed": np.empty((T, mdim)), "degenerate_speed": np.empty(T),
+            "v_min": np.empty((T, len(self._driven))), "qacc": np.empty((T, n)),
+            "rho": np.empty(T), "torque": np.empty((T, n)),
+        }
+        saved = (d.time, d.qpos.copy(), d.qvel.copy())
+        bad0 = d.warning[self._badqacc].number
+        qdd, tau = self._qdd, self._tau
+        physics = self.torque_hold == "physics"
+        failed = False
+        k = 0
+        for k in range(T):
+            try:
+                ee, result = self._command(target)
+            except np.linalg.LinAlgError:
+                failed = True
+                break
+            if self._all_driven:
+                qdd[:] = result.qdd
+            else:
+                qdd[self._driven] = result.qdd
+                qdd[self._held] = (
+                    self.hold_kp * (self._q_hold[self._held] - d.qpos[self._held])
+                    - self.hold_kd * d.qvel[self._held]
+                )
+            qd_driven = d.qvel[self._driven]
+            speeds = np.abs(result.Vt[:mdim] @ qd_driven)
+            ticks["time"][k] = d.time
+            ticks["ee"][k] = ee
+            ticks["qpos"][k] = d.qpos
+            ticks["qvel"][k] = d.qvel
+            ticks["sigma"][k] = result.sigma
+            ticks["sigma_min"][k] = result.sigma[-1]
+            ticks["singular_speed"][k] = speeds
+            ticks["degenerate_speed"][k] = speeds[-1]
+            ticks["v_min"][k] = result.Vt[mdim - 1]
+            ticks["qacc"][k] = qdd
+            ticks["rho"][k] = result.rho
+            for s in range(self.substeps):
+                if physics or s == 0:
+                    mujoco.mj_mulM(m, d, tau, qdd)
+                    tau += d.qfrc_bias
+                    d.ctrl[:] = tau
+                    if s == 0:
+                        ticks["torque"][k] = tau
+                mujoco.mj_step2(m, d)
+                mujoco.mj_step1(m, d)
+            qv = d.qvel @ d.qvel
+            if not qv < FAILURE_JOINT_SPEED**2 or d.warning[self._badqacc].number != bad0:
+                failed = True
+                break
+        if failed:
+            d.time, d.qpos[:], d.qvel[:] = saved[0], saved[1], saved[2]
+            d.ctrl[:] = 0.0
+            mujoco.mj_forward(m, d)
+            ticks = {key: value[:k] for key, value in ticks.items()}
+        return ticks, failed
+
+    def _observe(self, numerical_failure: bool) -> tuple[np.ndarray, dict[str, Any]]:
+        d = self.data
+        ee, jac, _, _ = self._task_state()
+        sigma = np.linalg.svd(jac, compute_uv=False)
+        p = self.position_dim
+        goal_pos = self.goal[:p]
+        obs = np.concatenate(
+            [np.cos(d.qpos), np.sin(d.qpos), d.qvel, ee, goal_pos, goal_pos - ee, sigma[-1:]]
+        ).astype(np.float32)
+        info = {
+            "ee": ee.copy(),
+            "goal": self.goal.copy(),
+            "target": self.target.copy(),
+            "sigma": sigma,
+            "rho": float(self.damping(float(sigma[-1]))) if self.controller_name != "rac" else 0.0,
+            "distance": float(np.linalg.norm(ee - goal_pos)),
+            "optimal_distance": float(self.optimal_distance),
+            "numerical_failure": bool(numerical_failure),
+        }
+        return obs, info
