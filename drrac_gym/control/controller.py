@@ -18,8 +18,10 @@ _DEFAULT_DAMPING = LinWuDamping()
 
 
 def _check_dt(dt: object) -> float:
-    if isinstance(dt, bool) or not isinstance(dt, numbers.Real) or not (
-        math.isfinite(float(dt)) and float(dt) > 0.0
+    if (
+        isinstance(dt, bool)
+        or not isinstance(dt, numbers.Real)
+        or not (math.isfinite(float(dt)) and float(dt) > 0.0)
     ):
         raise ValueError(f"control_period (dt) must be a finite number > 0 [s], got {dt!r}")
     return float(dt)
@@ -35,8 +37,10 @@ def _check_C(C: object) -> float | np.ndarray:
         arr = np.array(C, dtype=float)
     except (TypeError, ValueError):
         raise ValueError(f"{msg}, got {C!r}") from None
-    if not np.all(np.isfinite(arr)) or arr.ndim not in (0, 2) or (
-        arr.ndim == 2 and arr.shape[0] != arr.shape[1]
+    if (
+        not np.all(np.isfinite(arr))
+        or arr.ndim not in (0, 2)
+        or (arr.ndim == 2 and arr.shape[0] != arr.shape[1])
     ):
         raise ValueError(f"{msg}, got {C!r}")
     if arr.ndim == 0:

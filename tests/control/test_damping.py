@@ -38,7 +38,8 @@ def test_constant():
 
 
 @pytest.mark.parametrize(
-    "schedule", [LinWuDamping(), NakamuraDamping(), ConstantDamping(0.01), LinWuDamping(0.1, 0.0, 10)]
+    "schedule",
+    [LinWuDamping(), NakamuraDamping(), ConstantDamping(0.01), LinWuDamping(0.1, 0.0, 10)],
 )
 def test_monotone_non_increasing_and_non_negative(schedule):
     rho = np.array([schedule(float(s)) for s in SIGMAS])

@@ -103,7 +103,7 @@ def test_rac_is_pseudo_inverse(spectrum):
 
 
 def test_rac_blows_up_near_singularity_while_damped_laws_stay_bounded():
-    J, _, _, qd = case("tiny")
+    J, *_ = case("tiny")
     u3 = np.linalg.svd(J)[0][:, -1]
     assert np.linalg.norm(rac_acceleration(J, u3).qdd) > 1e11
     # |σ/(σ²+ρ²)| <= 1/(2ρ) for every σ (eq. 11).
@@ -115,9 +115,7 @@ def test_rac_blows_up_near_singularity_while_damped_laws_stay_bounded():
 def test_damped_pinv(spectrum, rho):
     J, *_ = case(spectrum)
     expected = (
-        np.linalg.pinv(J)
-        if rho == 0.0
-        else np.linalg.solve(J.T @ J + rho**2 * np.eye(3), J.T)
+        np.linalg.pinv(J) if rho == 0.0 else np.linalg.solve(J.T @ J + rho**2 * np.eye(3), J.T)
     )
     assert damped_pinv(J, rho).shape == (3, len(SPECTRA[spectrum]))
     np.testing.assert_allclose(damped_pinv(J, rho), expected, rtol=1e-9, atol=1e-10)
@@ -140,7 +138,7 @@ def test_eq24_eq25_eq26_agree(spectrum, seed):
 def test_result_carries_the_svd_and_schedule_value():
     J, _, a, qd = case("near_rho")
     res = drrac_acceleration(J, a, qd, LinWuDamping(), DT)
-    U, s, Vt = np.linalg.svd(J)
+    _, s, Vt = np.linalg.svd(J)
     np.testing.assert_allclose(res.sigma, s, rtol=1e-12)
     np.testing.assert_allclose(np.abs(res.Vt @ Vt.T), np.eye(3), atol=1e-9)
     assert res.rho == LinWuDamping()(s[-1])
@@ -241,7 +239,9 @@ def jdot_qdot(q, qd):
 def ik(p, elbow=1.0):
     c2 = (p @ p - L1**2 - L2**2) / (2 * L1 * L2)
     q2 = elbow * np.arccos(np.clip(c2, -1, 1))
-    return np.array([np.arctan2(p[1], p[0]) - np.arctan2(L2 * np.sin(q2), L1 + L2 * np.cos(q2)), q2])
+    return np.array(
+        [np.arctan2(p[1], p[0]) - np.arctan2(L2 * np.sin(q2), L1 + L2 * np.cos(q2)), q2]
+    )
 
 
 def qdd_of(law, q, qd, target):
@@ -308,9 +308,7 @@ def numerical_lyapunov_rate(law, q, qd, target, h=1e-5):
     grad_q = np.array(
         [(lyap(q + h * e, qd, target) - lyap(q - h * e, qd, target)) / (2 * h) for e in np.eye(2)]
     )
-    grad_qd = np.array(
-        [(lyap(q, qd + e, target) - lyap(q, qd - e, target)) / 2 for e in np.eye(2)]
-    )
+    grad_qd = np.array([(lyap(q, qd + e, target) - lyap(q, qd - e, target)) / 2 for e in np.eye(2)])
     return grad_q @ qd + grad_qd @ qdd
 
 
