@@ -73,18 +73,24 @@ def _solve(J: np.ndarray, a: np.ndarray, damping: Damping, w: np.ndarray | None)
     rho = float(damping(float(sigma[-1]))) if callable(damping) else float(damping)
     rho2 = rho * rho
     if rho2 > 0.0:
-        d = sigma * sigma + rho2
+        d = sigma * sigma
+        d += rho2
         g = sigma / d
     else:
         g = _pinv_gains(sigma, J.shape)
-    ua = g * (a @ U)
-    if w is None:
-        c = ua
-    else:
-        c = Vt @ w
-        np.negative(c, out=c)
-        c[:m] *= rho2 / d if rho2 > 0.0 else (g == 0.0)
-        c[:m] += ua
+    c = a @ U
+    c *= g
+    if w is not None:
+        r = Vt @ w
+        h = np.divide(rho2, d, out=d) if rho2 > 0.0 else g == 0.0
+        if r.shape[0] == m:
+            r *= h
+            c -= r
+        else:
+            r[:m] *= h
+            r[:m] -= c
+            np.negative(r, out=r)
+            c = r
     qdd = c @ Vt if c.shape[0] == Vt.shape[0] else c @ Vt[:m]
     return LawResult(qdd, sigma, Vt, rho)
 
