@@ -248,14 +248,12 @@ def ik_pose(p_wc, R, arm: str = "right", elbow: str = "up", wrist: str = "noflip
     T3 = link_transforms(np.r_[q123, 0.0, 0.0, 0.0])[2]
     M = T3[:3, :3].T @ R  # = Rz(q4) Ry(-q5) Rz(q6)
     st = np.hypot(M[0, 2], M[1, 2])
-    if st < 1e-12:
+    if st < 1e-12:  # wrist singular: only q4 + q6 (q5 = 0) or q6 - q4 (q5 = ±π) is defined
         q4 = 0.0
-        q5 = 0.0 if M[2, 2] > 0 else np.pi
-        q6 = np.arctan2(M[1, 0], M[0, 0]) if M[2, 2] > 0 else np.arctan2(M[1, 0], -M[0, 0])
-        if M[2, 2] <= 0 and wrist == "noflip":
-            q5 = -np.pi
-            q6 = np.arctan2(-M[1, 0], M[0, 0])
-        if M[2, 2] <= 0:  # Rz(0) Ry(∓π) Rz(q6): solve q6 from the top-left block
+        if M[2, 2] > 0:
+            q5, q6 = 0.0, np.arctan2(M[1, 0], M[0, 0])
+        else:  # M = Ry(π) Rz(q6)
+            q5 = np.pi if wrist == "flip" else -np.pi
             q6 = np.arctan2(M[1, 0], -M[0, 0])
     elif wrist == "noflip":  # ZYZ middle angle theta = -q5 in [0, π]
         q4 = np.arctan2(M[1, 2], M[0, 2])
