@@ -315,11 +315,7 @@ class Puma560WristWorkspace:
         x = np.asarray(x, dtype=float)
         R2 = x[..., 0] ** 2 + x[..., 1] ** 2
         n = np.sqrt(R2 + x[..., 2] ** 2)
-        ok = (
-            (np.sqrt(R2) >= self.d3 - tol)
-            & (n >= self.R_in - tol)
-            & (n <= self.R_out + tol)
-        )
+        ok = (np.sqrt(R2) >= self.d3 - tol) & (n >= self.R_in - tol) & (n <= self.R_out + tol)
         return bool(ok) if ok.ndim == 0 else ok
 
     def project(self, x) -> np.ndarray:
@@ -359,8 +355,30 @@ class Puma560WristWorkspace:
 
 
 __all__ = [
-    "A2", "A3", "D3", "D4", "L2", "L3", "PHI3", "QLIM", "QN", "QR", "QS", "QZ",
-    "Puma560Kinematics", "Puma560WristWorkspace", "base_to_paper", "dh_transform",
-    "flange_jacobian", "fk", "ik_pose", "ik_wrist_centre", "link_transforms", "paper_to_base",
-    "within_limits", "wrap_to_limits", "wrist_centre", "wrist_centre_jacobian",
+    "A2",
+    "A3",
+    "D3",
+    "D4",
+    "L2",
+    "L3",
+    "PHI3",
+    "QLIM",
+    "QN",
+    "QR",
+    "QS",
+    "QZ",
+    "Puma560Kinematics",
+    "Puma560WristWorkspace",
+    "base_to_paper",
+    "dh_transform",
+    "fk",
+    "flange_jacobian",
+    "ik_pose",
+    "ik_wrist_centre",
+    "link_transforms",
+    "paper_to_base",
+    "within_limits",
+    "wrap_to_limits",
+    "wrist_centre",
+    "wrist_centre_jacobian",
 ]

@@ -84,16 +84,19 @@ G = np.array([-62.6111, 107.815, -53.7063, 76.0364, 71.923, 76.686])
 ARMATURE = JM * G**2
 
 #: Joint limits (rad), rows (min, max), Wang & Chen 1991.
-QLIM = np.array(
-    [
-        [-160.0, 160.0],
-        [-45.0, 225.0],
-        [-225.0, 45.0],
-        [-110.0, 170.0],
-        [-100.0, 100.0],
-        [-266.0, 266.0],
-    ]
-) * _DEG
+QLIM = (
+    np.array(
+        [
+            [-160.0, 160.0],
+            [-45.0, 225.0],
+            [-225.0, 45.0],
+            [-110.0, 170.0],
+            [-100.0, 100.0],
+            [-266.0, 266.0],
+        ]
+    )
+    * _DEG
+)
 
 #: Named configurations, as in the toolbox.
 QZ = np.array([0.0, 0.0, 0.0, 0.0, 0.0, 0.0])  # zero angles, L shape
@@ -109,7 +112,28 @@ ACTUATOR_NAMES = ("a1", "a2", "a3", "a4", "a5", "a6")
 BODY_NAMES = ("link1", "link2", "link3", "link4", "link5", "link6")
 
 __all__ = [
-    "A2", "A3", "ACTUATOR_NAMES", "ARMATURE", "BASE_HEIGHT", "BODY_NAMES", "D3", "D4", "DH_A",
-    "DH_ALPHA", "DH_D", "G", "GRAVITY", "JM", "JOINT_NAMES", "LINK_COM", "LINK_INERTIA",
-    "LINK_INERTIA_DIAG", "LINK_MASS", "QLIM", "QN", "QR", "QS", "QZ",
+    "A2",
+    "A3",
+    "ACTUATOR_NAMES",
+    "ARMATURE",
+    "BASE_HEIGHT",
+    "BODY_NAMES",
+    "D3",
+    "D4",
+    "DH_A",
+    "DH_ALPHA",
+    "DH_D",
+    "GRAVITY",
+    "JM",
+    "JOINT_NAMES",
+    "LINK_COM",
+    "LINK_INERTIA",
+    "LINK_INERTIA_DIAG",
+    "LINK_MASS",
+    "QLIM",
+    "QN",
+    "QR",
+    "QS",
+    "QZ",
+    "G",
 ]

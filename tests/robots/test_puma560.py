@@ -56,7 +56,8 @@ def test_named_poses():
     np.testing.assert_allclose(wrist_centre(QS), [A2 + D4, -D3, -A3], atol=1e-15)
 
 
-def test_fk_wrist_centre_consistent(rng=np.random.default_rng(0)):
+def test_fk_wrist_centre_consistent():
+    rng = np.random.default_rng(0)
     for q in random_q(rng, 50):
         T = fk(q)
         np.testing.assert_allclose(T[:3, 3], wrist_centre(q), atol=1e-14)

@@ -35,7 +35,12 @@ def random_q(rng, n):
 def _dh(theta, d, a, alpha):
     ct, st, ca, sa = np.cos(theta), np.sin(theta), np.cos(alpha), np.sin(alpha)
     return np.array(
-        [[ct, -st * ca, st * sa, a * ct], [st, ct * ca, -ct * sa, a * st], [0, sa, ca, d], [0, 0, 0, 1]]
+        [
+            [ct, -st * ca, st * sa, a * ct],
+            [st, ct * ca, -ct * sa, a * st],
+            [0, sa, ca, d],
+            [0, 0, 0, 1],
+        ]
     )
 
 
@@ -130,8 +135,9 @@ def test_exact_inertia_installed(model):
     # the raw XML compiles with the stand-ins, and MuJoCo would reject the table values
     raw = mujoco.MjModel.from_xml_path(str(PUMA560_XML_PATH))
     assert raw.body_mass[mujoco.mj_name2id(raw, mujoco.mjtObj.mjOBJ_BODY, "link1")] == 1.0
-    bad = PUMA560_XML_PATH.read_text().replace('diaginertia="0.066 0.086 0.0201"',
-                                               'diaginertia="0.066 0.086 0.0125"')
+    bad = PUMA560_XML_PATH.read_text().replace(
+        'diaginertia="0.066 0.086 0.0201"', 'diaginertia="0.066 0.086 0.0125"'
+    )
     with pytest.raises(ValueError):
         mujoco.MjModel.from_xml_string(bad)
 
@@ -179,7 +185,9 @@ def test_qr_wrist_centre_in_mujoco(model, data):
     data.qpos[:] = QR
     mujoco.mj_kinematics(model, data)
     wc = mujoco.mj_name2id(model, mujoco.mjtObj.mjOBJ_SITE, "wrist_centre")
-    np.testing.assert_allclose(data.site_xpos[wc] - PEDESTAL, [0.0203, -0.15005, 0.8636], atol=1e-12)
+    np.testing.assert_allclose(
+        data.site_xpos[wc] - PEDESTAL, [0.0203, -0.15005, 0.8636], atol=1e-12
+    )
 
 
 def test_jacobians_match_mujoco(model, data):
@@ -233,8 +241,9 @@ def test_gravity_torque_zero_for_joint1_and_wrist_at_qr(model, data):
 def test_mass_matrix_and_gravity_match_rne(model, data, name):
     q = NAMED[name]
     np.testing.assert_allclose(mj_mass_matrix(model, data, q), rne_mass_matrix(q), atol=1e-12)
-    np.testing.assert_allclose(_gravity(model, data, q), rne(q, np.zeros(6), np.zeros(6)),
-                               atol=1e-12)
+    np.testing.assert_allclose(
+        _gravity(model, data, q), rne(q, np.zeros(6), np.zeros(6)), atol=1e-12
+    )
 
 
 def test_bias_forces_match_rne_with_velocity(model, data):
@@ -253,8 +262,9 @@ def test_bias_forces_match_rne_with_velocity(model, data):
 def test_armature_on_the_diagonal(model, data):
     M = mj_mass_matrix(model, data, P.QZ)
     arm = P.JM * P.G**2
-    np.testing.assert_allclose(arm, [0.78403, 2.3248, 0.57687, 0.19079, 0.17071, 0.19406],
-                               rtol=2e-4)
+    np.testing.assert_allclose(
+        arm, [0.78403, 2.3248, 0.57687, 0.19079, 0.17071, 0.19406], rtol=2e-4
+    )
     assert np.all(np.diag(M) > arm)
 
 

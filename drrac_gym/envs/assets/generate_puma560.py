@@ -165,8 +165,10 @@ def generate_xml() -> str:
         "  <worldbody>",
         '    <light name="top" pos="0 0 3" dir="0 0 -1" directional="true"/>',
         '    <geom name="floor" class="visual" type="plane" size="2 2 0.05" rgba="0.3 0.32 0.35 1"/>',
-        f'    <geom name="pedestal" class="visual" type="cylinder" size="0.11"'
-        f' fromto="0 0 0 0 0 {_f(h - 0.26)}" rgba="0.4 0.4 0.43 1"/>',
+        (
+            f'    <geom name="pedestal" class="visual" type="cylinder" size="0.11"'
+            f' fromto="0 0 0 0 0 {_f(h - 0.26)}" rgba="0.4 0.4 0.43 1"/>'
+        ),
         f'    <body name="base" pos="0 0 {_f(h)}">',
         '      <site name="base_frame" pos="0 0 0" size="0.01" rgba="0.2 0.8 0.2 1"/>',
     ]
