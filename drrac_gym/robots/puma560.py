@@ -29,6 +29,11 @@ side of ``QR``), "left" is r < 0; "up" puts the elbow above the shoulder–wrist
 plane (for the right arm sin(q3 + φ) < 0 with φ = atan2(d4, a3); ``QR``'s side);
 wrist "noflip" has q5 ≤ 0 and "flip" q5 ≥ 0 (the toolbox's ``eul()`` / ``eul(flip=True)``:
 since R36 = Rz(q4) Ry(−q5) Rz(q6), the ZYZ middle angle is −q5).
+The elbow labels are geometric and put ``QR`` on the "right, up" side, as the toolbox's
+documentation does; note that a literal reading of the toolbox's ``Puma560.ikine_a`` helper
+(``n2 = -1`` for "r" + "u", q2 = atan2(z, r) − ψ) selects the other elbow. With these labels the
+paper's start (−0.1, 0.2, 0.8), tool z up, "right", "up", "flip" is
+q ≈ (−21.29°, 97.30°, −125.31°, 0°, 28.01°, 21.29°).
 """
 
 from __future__ import annotations
@@ -295,12 +300,15 @@ class Puma560WristWorkspace:
     arm plane's normal offset); the outer sphere is the stretched-arm singularity. (r_min is
     only 0.48 mm here, so the inner sphere barely pokes out of the cylinder at z ≈ 0.)
 
-    Joint limits (Wang & Chen, in :data:`QLIM`) shrink it: q1 ∈ ±160° leaves each arm branch a
-    40° wedge of azimuths it cannot face (the other branch usually covers it);
-    q2 ∈ [−45°, 225°] and q3 ∈ [−225°, 45°] remove elbow configurations reaching low and behind,
-    so parts of the lower shell are reachable by fewer branches or none. This class ignores the
-    limits (the paper's "workspace boundary" is the kinematic one); the experiments' points all
-    lie in the upper region where the limits do not bind.
+    Joint limits (Wang & Chen, in :data:`QLIM`) shrink it. Most of all q3 ∈ [−225°, 45°]:
+    q3 + φ ∈ [−137.7°, 132.3°], so the elbow cannot fold far and points with
+    ‖(ρ, z)‖ < 0.312 m (a ball-like core around the shoulder; 0.349 m on the branches with
+    q3 + φ > 0: right-down, left-up) are unreachable instead of r_min = 0.5 mm; q2 ∈ [−45°, 225°] removes
+    some low points; q1 ∈ ±160° leaves each arm branch a 40° wedge of azimuths it cannot face
+    (the other branch covers it). By sampling, about 7 % of the shell within 0.9 m is lost. This
+    class ignores the limits (the paper's workspace boundary is the kinematic one, and its
+    experiments lie where the limits do not bind); check a configuration with
+    :func:`within_limits`.
     """
 
     def __init__(self) -> None:

@@ -102,7 +102,8 @@ QLIM = (
 QZ = np.array([0.0, 0.0, 0.0, 0.0, 0.0, 0.0])  # zero angles, L shape
 QR = np.array([0.0, np.pi / 2, -np.pi / 2, 0.0, 0.0, 0.0])  # ready: arm straight up
 QS = np.array([0.0, 0.0, -np.pi / 2, 0.0, 0.0, 0.0])  # stretched out along x
-QN = np.array([0.0, np.pi / 4, np.pi, 0.0, np.pi / 4, 0.0])  # nominal table-top pose
+#: Nominal table-top pose. Its q3 = π lies outside QLIM[2]; the equivalent −π lies inside.
+QN = np.array([0.0, np.pi / 4, np.pi, 0.0, np.pi / 4, 0.0])
 
 #: Standard gravity used by the MJCF model (m/s²).
 GRAVITY = 9.81

@@ -222,6 +222,17 @@ class TestWorkspace:
         # on the axis: the -y side is chosen
         np.testing.assert_allclose(self.ws.project([0, 0, 0.5]), [0, -D3, 0.5], atol=1e-15)
 
+    def test_joint_limits_remove_the_core_around_the_shoulder(self):
+        # arm-plane distance 0.25 m < 0.312 m: kinematically reachable, not within the limits
+        p = np.array([0.25, -D3, 0.0])
+        assert self.ws.contains(p)
+        for arm, elbow in itertools.product(("right", "left"), ("up", "down")):
+            q = ik_wrist_centre(p, arm, elbow)
+            np.testing.assert_allclose(wrist_centre(q), p, atol=1e-12)
+            assert not K.within_limits(q)
+        q = ik_wrist_centre(np.array([0.33, -D3, 0.0]), "right", "up")
+        assert K.within_limits(q)
+
     def test_inside_points(self):
         for x in (wrist_centre(QR), wrist_centre(QN), [0.3, 0.3, 0.3]):
             assert self.ws.contains(x)
