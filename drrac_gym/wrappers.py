@@ -1,0 +1,100 @@
+"""Gymnasium wrappers; :class:`EpisodeMetrics` puts the per-episode metrics in ``info``.
+
+``EpisodeMetrics`` accumulates ``info["ticks"]`` of every step of an episode and, on the step that
+ends it (``terminated`` or ``truncated``, e.g. by the ``TimeLimit`` of ``gymnasium.make``), adds
+``info["episode_metrics"]``: the dict of :func:`drrac_gym.metrics.episode_metrics` (keys
+:data:`drrac_gym.metrics.METRIC_NAMES`, plain Python values). Put it outside ``TimeLimit`` (wrap
+what ``gymnasium.make`` returns) so that it sees the truncation. In a vector env (Gymnasium 1.x,
+default next-step autoreset) the metrics appear in the step's infos as
+``infos["episode_metrics"][name]`` (one entry per sub-env) with the mask
+``infos["episode_metrics"]["_" + name]`` (or ``infos["_episode_metrics"]``) true for the sub-envs
+whose episode just ended.
+"""
+
+from __future__ import annotations
+
+from typing import Any
+
+import gymnasium as gym
+import numpy as np
+
+from drrac_gym.metrics import concatenate_ticks, episode_metrics
+
+__all__ = ["EpisodeMetrics"]
+
+
+def _joint_range(model: Any) -> np.ndarray | None:
+    """(nv, 2) joint limits of a hinge/slide-only model (±inf for unlimited joints), or None if
+    no joint is limited or the model has other joint types."""
+    if model is None or not hasattr(model, "jnt_range"):
+        return None
+    limited = np.asarray(model.jnt_limited, dtype=bool)
+    if not limited.any() or model.njnt != model.nv or model.nq != model.nv:
+        return None
+    jr = np.array(model.jnt_range, dtype=float).reshape(-1, 2)
+    jr[~limited] = (-np.inf, np.inf)
+    return jr
+
+
+class EpisodeMetrics(gym.Wrapper):
+    """Adds ``info["episode_metrics"]`` on the step that ends an episode (see module docstring).
+
+    Args:
+        env: an env whose ``step`` info has ``ticks``, ``goal``, ``ee``, ``optimal_distance`` and
+            ``numerical_failure`` (every drrac_gym env), and whose unwrapped env has
+            ``control_period`` and ``position_dim``.
+        **metric_kwargs: thresholds passed on to :func:`episode_metrics` (``sigma_singular``,
+            ``fluctuation_delta``, ...). ``sigma_singular`` defaults to the env's
+            ``singular_band``.
+
+    The accumulated trace of the episode so far is available as :attr:`trace` (concatenated).
+    """
+
+    def __init__(self, env: gym.Env, **metric_kwargs: Any) -> None:
+        super().__init__(env)
+        base = env.unwrapped
+        self._control_period = float(base.control_period)
+        self._position_dim = int(base.position_dim)
+        self._joint_range = _joint_range(getattr(base, "model", None))
+        self._metric_kwargs = dict(metric_kwargs)
+        if "sigma_singular" not in self._metric_kwargs and hasattr(base, "singular_band"):
+            self._metric_kwargs["sigma_singular"] = float(base.singular_band)
+        self._ticks: list[dict[str, np.ndarray]] = []
+        self._info0: dict[str, Any] = {}
+
+    @property
+    def trace(self) -> dict[str, np.ndarray]:
+        return concatenate_ticks(self._ticks)
+
+    def reset(self, **kwargs: Any) -> tuple[Any, dict[str, Any]]:
+        obs, info = self.env.reset(**kwargs)
+        self._ticks = []
+        self._info0 = info
+        return obs, info
+
+    def step(self, action: Any) -> tuple[Any, float, bool, bool, dict[str, Any]]:
+        obs, reward, terminated, truncated, info = self.env.step(action)
+        self._ticks.append(info["ticks"])
+        if terminated or truncated:
+            info["episode_metrics"] = self.compute(info)
+        return obs, reward, terminated, truncated, info
+
+    def compute(self, info: dict[str, Any]) -> dict[str, Any]:
+        """Metrics of the episode so far, with ``info`` as the last step's info."""
+        p = self._position_dim
+        goal = np.asarray(info["goal"], dtype=float)
+        kwargs: dict[str, Any] = {}
+        if "ee_quat" in info and goal.size >= p + 4:
+            kwargs["goal_quat"] = goal[p : p + 4]
+            kwargs["final_ee_quat"] = info["ee_quat"]
+        return episode_metrics(
+            self.trace,
+            goal[:p],
+            float(info["optimal_distance"]),
+            control_period=self._control_period,
+            joint_range=self._joint_range,
+            final_ee=info["ee"],
+            numerical_failure=bool(info.get("numerical_failure", False)),
+            **kwargs,
+            **self._metric_kwargs,
+        )
