@@ -14,6 +14,7 @@ mass matrix, bias forces) is up to date for the current state, and ``mj_step2`` 
 from __future__ import annotations
 
 import os
+from collections import deque
 from collections.abc import Callable
 from typing import Any, ClassVar
 
@@ -41,6 +42,8 @@ ACTION_MODES = ("absolute", "goal_offset", "delta")
 RENDER_MODES = ("human", "rgb_array")
 RESET_OPTIONS = ("q0", "qd0", "ee0", "branch", "goal")
 
+#: Env steps of end-effector trail drawn when rendering.
+TRAIL_LENGTH = 40
 #: Joint speed (rad/s) beyond which the simulation counts as numerically failed.
 FAILURE_JOINT_SPEED = 1.0e3
 
@@ -55,6 +58,15 @@ class ResolvedAccelerationArmEnv(gym.Env, EzPickle):
     ee_site: ClassVar[str] = "ee"
     #: Task-space dimension m (rows of the task Jacobian).
     task_dim: ClassVar[int]
+    #: Size of a goal / target / ``ee0`` (default: the action size, ``target_low.size``; the pose
+    #: env's 7 = position + quaternion).
+    target_dim: ClassVar[int | None] = None
+    #: Size of the action (default ``target_low.size``; the pose env's 6 = position + rotation).
+    action_dim: ClassVar[int | None] = None
+    #: Report ``info["joint_limit_contacts"]`` (arms with joint limits in the model).
+    report_joint_limits: ClassVar[bool] = False
+    #: Extra observation entries of :meth:`_observe_extra` (inserted before σ_min).
+    extra_obs_dim: ClassVar[int] = 0
     #: Components of the end-effector position reported as ``ee`` (2 planar, 3 spatial).
     position_dim: ClassVar[int]
     #: Indices of the joints driven by the resolved-acceleration law; the others are held by a
@@ -152,7 +164,7 @@ class ResolvedAccelerationArmEnv(gym.Env, EzPickle):
         self.height = check.positive_int("height", height)
         self.camera = self.default_camera if camera is None else camera
 
-        self.model = mujoco.MjModel.from_xml_path(os.path.join(ASSETS, self.xml_file))
+        self.model = self._load_model()
         self.model.opt.timestep = self.physics_timestep
         self.data = mujoco.MjData(self.model)
         self.dt = self.control_period * self.ticks_per_step
@@ -175,24 +187,37 @@ class ResolvedAccelerationArmEnv(gym.Env, EzPickle):
         self._jdotp = np.zeros((3, n))
         self._qdd = np.zeros(n)
         self._tau = np.zeros(n)
+        self._p_box = self.target_low.size
+        self._target_size = self.target_dim or self._p_box
+        self._has_quat = self._target_size > self.position_dim
+        self._limit_type = int(mujoco.mjtConstraint.mjCNSTR_LIMIT_JOINT)
         self._box_center = 0.5 * (self.target_high + self.target_low)
         self._box_half = 0.5 * (self.target_high - self.target_low)
         self._badqacc = int(mujoco.mjtWarning.mjWARN_BADQACC)
 
-        self.action_space = spaces.Box(-1.0, 1.0, shape=(self.target_low.size,), dtype=np.float32)
-        obs_size = 3 * n + 3 * self.position_dim + 1
+        self.action_space = spaces.Box(
+            -1.0, 1.0, shape=(self.action_dim or self._p_box,), dtype=np.float32
+        )
+        obs_size = 3 * n + 3 * self.position_dim + self.extra_obs_dim + 1
         self.observation_space = spaces.Box(-np.inf, np.inf, shape=(obs_size,), dtype=np.float32)
 
-        self.goal = np.zeros(self.target_low.size)
-        self.target = np.zeros(self.target_low.size)
+        self.goal = np.zeros(self._target_size)
+        self.target = np.zeros(self._target_size)
         self.optimal_distance = 0.0
         self._q_hold = np.zeros(n)
         self._renderer = None
+        self._trail: deque[np.ndarray] = deque(maxlen=TRAIL_LENGTH)
 
     # ------------------------------------------------------------------ task hooks
+    @classmethod
+    def _load_model(cls) -> mujoco.MjModel:
+        """The compiled MuJoCo model (override to post-process it, e.g. exact inertias)."""
+        return mujoco.MjModel.from_xml_path(os.path.join(ASSETS, cls.xml_file))
+
     def _task_state(self) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
-        """End-effector position (p,), task Jacobian over the driven joints (m, n_driven), task
-        velocity ẋ (m,) and drift J̇q̇ (m,), all in the base frame, from the up-to-date data."""
+        """End-effector task state x (target_dim,: the position, plus the orientation quaternion
+        for a pose task), task Jacobian over the driven joints (m, n_driven), task velocity ẋ (m,)
+        and drift J̇q̇ (m,), all in the base frame, from the up-to-date data."""
         m, d, p = self.model, self.data, self.position_dim
         mujoco.mj_jacSite(m, d, self._jacp, None, self._site)
         mujoco.mj_jacDot(m, d, self._jdotp, None, d.site_xpos[self._site], self._site_body)
@@ -202,6 +227,23 @@ class ResolvedAccelerationArmEnv(gym.Env, EzPickle):
 
     def _task_error(self, ee: np.ndarray, target: np.ndarray) -> np.ndarray:
         return target - ee
+
+    def _check_target(self, name: str, value: Any) -> np.ndarray:
+        """A goal / target / ``ee0`` given by the user, checked (``ValueError`` naming ``name``)."""
+        return check.finite_vector(name, value, self._target_size)
+
+    def _observe_extra(self, x: np.ndarray) -> tuple[list[np.ndarray], dict[str, Any]]:
+        """Extra observation parts (``extra_obs_dim`` entries) and info entries; none here."""
+        return [], {}
+
+    def _action_from_valid_target(self, target: np.ndarray) -> np.ndarray:
+        """The unclipped action for a checked target (position box part; see action_from_target)."""
+        p = self._p_box
+        if self.action_mode == "absolute":
+            return (target[:p] - self._box_center) / self._box_half
+        if self.action_mode == "goal_offset":
+            return (target[:p] - self.goal[:p]) / self.action_scale
+        return (target[:p] - self.target[:p]) / self.action_scale
 
     def _sample_start(self) -> np.ndarray:
         raise NotImplementedError
@@ -229,10 +271,13 @@ class ResolvedAccelerationArmEnv(gym.Env, EzPickle):
         mujoco.mj_forward(self.model, self.data)
         self.goal = goal
         self.optimal_distance = self.workspace.distance(goal[: self.position_dim])
-        ee = self._task_state()[0]
-        self.target = self._initial_target(ee)
+        x = self._task_state()[0]
+        self.target = self._initial_target(x)
         obs, info = self._observe(numerical_failure=False)
         info["action_clipped"] = False
+        if self.report_joint_limits:
+            info["joint_limit_contacts"] = 0
+        self._trail.clear()
         return obs, info
 
     def step(self, action: Any) -> tuple[np.ndarray, float, bool, bool, dict[str, Any]]:
@@ -254,9 +299,13 @@ class ResolvedAccelerationArmEnv(gym.Env, EzPickle):
         reward = float(sum(terms.values()))
         info.update(terms)
         info["action_clipped"] = clipped
+        if self.report_joint_limits:
+            info["joint_limit_contacts"] = int(np.count_nonzero(ticks["joint_limit"].any(axis=1)))
         info["ticks"] = ticks
-        if self.render_mode == "human":
-            self.render()
+        if self.render_mode is not None:
+            self._trail.append(self._to_world(info["ee"]))
+            if self.render_mode == "human":
+                self.render()
         return obs, reward, False, failed, info
 
     def render(self) -> np.ndarray | None:
@@ -264,30 +313,40 @@ class ResolvedAccelerationArmEnv(gym.Env, EzPickle):
             gym.logger.warn("render() called without a render_mode; pass render_mode= to make()")
             return None
         if self._renderer is None:
-            from gymnasium.envs.mujoco.mujoco_rendering import MujocoRenderer
+            from drrac_gym.envs.rendering import ArmRenderer
 
-            camera = {"camera_name": self.camera} if isinstance(self.camera, str) else {
-                "camera_id": self.camera}
-            self._renderer = MujocoRenderer(
-                self.model, self.data, width=self.width, height=self.height, **camera
+            self._renderer = ArmRenderer(
+                self.model, self.data, self.render_mode, self.width, self.height, self.camera
             )
-        return self._renderer.render(self.render_mode)
+        return self._renderer.render(self._scene_markers())
 
     def close(self) -> None:
         if self._renderer is not None:
             self._renderer.close()
             self._renderer = None
 
+    def _to_world(self, x: np.ndarray) -> np.ndarray:
+        """A base-frame position (p,) as a world point (3,)."""
+        world = self._base.copy()
+        world[: self.position_dim] += x[: self.position_dim]
+        return world
+
+    def _scene_markers(self) -> list:
+        """Goal (green), commanded target (yellow) and the end-effector trail; subclasses add
+        their workspace boundary."""
+        from drrac_gym.envs import rendering as r
+
+        markers = [r.sphere(self._to_world(self.goal), 0.025, r.GOAL_RGBA),
+                   r.sphere(self._to_world(self.target), 0.02, r.TARGET_RGBA)]
+        if len(self._trail) > 1:
+            markers += r.polyline(np.array(self._trail), 0.004, r.TRAIL_RGBA)
+        return markers
+
     def action_from_target(self, target: Any) -> np.ndarray:
         """The action (float32) that commands the physical ``target`` (base frame, m) in the env's
         action mode. Raises ``ValueError`` if the target cannot be commanded (outside the box)."""
-        target = check.finite_vector("target", target, self.target_low.size)
-        if self.action_mode == "absolute":
-            action = (target - self._box_center) / self._box_half
-        elif self.action_mode == "goal_offset":
-            action = (target - self.goal) / self.action_scale
-        else:
-            action = (target - self.target) / self.action_scale
+        target = self._check_target("target", target)
+        action = self._action_from_valid_target(target)
         if np.any(np.abs(action) > 1.0 + 1e-9):
             raise ValueError(
                 f"target {target.tolist()} cannot be commanded in action_mode={self.action_mode!r}: "
@@ -305,14 +364,14 @@ class ResolvedAccelerationArmEnv(gym.Env, EzPickle):
             raise ValueError(
                 f"unknown reset option(s) {unknown}; allowed: {', '.join(RESET_OPTIONS)}"
             )
-        n, size = self.n_joints, self.target_low.size
+        n = self.n_joints
         if "q0" in options and "ee0" in options:
             raise ValueError("reset options q0 and ee0 are exclusive: give one of them")
         q0 = None
         if "q0" in options:
             q0 = check.finite_vector("q0", options["q0"], n)
         elif "ee0" in options:
-            ee0 = check.finite_vector("ee0", options["ee0"], size)
+            ee0 = self._check_target("ee0", options["ee0"])
             try:
                 q0 = self._inverse_kinematics(ee0, options.get("branch"))
             except ValueError as err:
@@ -320,7 +379,7 @@ class ResolvedAccelerationArmEnv(gym.Env, EzPickle):
         elif "branch" in options:
             raise ValueError("reset option branch only applies together with ee0")
         qd0 = check.finite_vector("qd0", options.get("qd0", np.zeros(n)), n)
-        goal = check.finite_vector("goal", options["goal"], size) if "goal" in options else None
+        goal = self._check_target("goal", options["goal"]) if "goal" in options else None
         return q0, qd0, goal
 
     def _parse_action(self, action: Any) -> tuple[np.ndarray, bool]:
@@ -339,24 +398,27 @@ class ResolvedAccelerationArmEnv(gym.Env, EzPickle):
         return ee.copy()
 
     def _target_from_action(self, action: np.ndarray) -> np.ndarray:
+        """The commanded target of a (clipped) action: the position box part."""
+        p = self._p_box
         if self.action_mode == "absolute":
-            target = self._box_center + self._box_half * action
+            target = self._box_center + self._box_half * action[:p]
         elif self.action_mode == "goal_offset":
-            target = self.goal + self.action_scale * action
+            target = self.goal[:p] + self.action_scale * action[:p]
         else:
-            target = self.target + self.action_scale * action
+            target = self.target[:p] + self.action_scale * action[:p]
         return np.clip(target, self.target_low, self.target_high)
 
     def _command(self, target: np.ndarray) -> tuple[np.ndarray, Any]:
-        """One control tick's law output: ee (p,) and the LawResult, from the current state."""
+        """One control tick's law output: x (target_dim,) and the LawResult, from the current
+        state."""
         d = self.data
-        ee, jac, xdot, jdq = self._task_state()
+        x, jac, xdot, jdq = self._task_state()
         a = task_acceleration(
-            self._task_error(ee, target), xdot, jdq, self.kp, self.kd, max_speed=self.max_speed,
+            self._task_error(x, target), xdot, jdq, self.kp, self.kd, max_speed=self.max_speed,
             speed_rows=slice(0, self.position_dim),
         )
         result = self.law(jac, a, d.qvel[self._driven] if not self._all_driven else d.qvel)
-        return ee, result
+        return x, result
 
     def _run_ticks(self, target: np.ndarray) -> tuple[dict[str, np.ndarray], bool]:
         m, d, n, T = self.model, self.data, self.n_joints, self.ticks_per_step
@@ -367,7 +429,12 @@ class ResolvedAccelerationArmEnv(gym.Env, EzPickle):
             "singular_speed": np.empty((T, mdim)), "degenerate_speed": np.empty(T),
             "v_min": np.empty((T, len(self._driven))), "qacc": np.empty((T, n)),
             "rho": np.empty(T), "torque": np.empty((T, n)),
+            "joint_limit": np.zeros((T, n), dtype=bool),
         }
+        if self._has_quat:
+            ticks["ee_quat"] = np.empty((T, 4))
+        p = self.position_dim
+        limit_type, limit_flags, jnt_dof = self._limit_type, ticks["joint_limit"], m.jnt_dofadr
         saved = (d.time, d.qpos.copy(), d.qvel.copy())
         bad0 = d.warning[self._badqacc].number
         qdd, tau = self._qdd, self._tau
@@ -376,7 +443,7 @@ class ResolvedAccelerationArmEnv(gym.Env, EzPickle):
         k = 0
         for k in range(T):
             try:
-                ee, result = self._command(target)
+                x, result = self._command(target)
             except np.linalg.LinAlgError:
                 failed = True
                 break
@@ -391,7 +458,13 @@ class ResolvedAccelerationArmEnv(gym.Env, EzPickle):
             qd_driven = d.qvel[self._driven]
             speeds = np.abs(result.Vt[:mdim] @ qd_driven)
             ticks["time"][k] = d.time
-            ticks["ee"][k] = ee
+            ticks["ee"][k] = x[:p]
+            if self._has_quat:
+                ticks["ee_quat"][k] = x[p:]
+            if d.nefc:
+                rows = d.efc_type[: d.nefc] == limit_type
+                if rows.any():
+                    limit_flags[k, jnt_dof[d.efc_id[: d.nefc][rows]]] = True
             ticks["qpos"][k] = d.qpos
             ticks["qvel"][k] = d.qvel
             ticks["sigma"][k] = result.sigma
@@ -423,12 +496,15 @@ class ResolvedAccelerationArmEnv(gym.Env, EzPickle):
 
     def _observe(self, numerical_failure: bool) -> tuple[np.ndarray, dict[str, Any]]:
         d = self.data
-        ee, jac, _, _ = self._task_state()
+        x, jac, _, _ = self._task_state()
         sigma = np.linalg.svd(jac, compute_uv=False)
         p = self.position_dim
+        ee = x[:p]
         goal_pos = self.goal[:p]
+        extra_obs, extra_info = self._observe_extra(x)
         obs = np.concatenate(
-            [np.cos(d.qpos), np.sin(d.qpos), d.qvel, ee, goal_pos, goal_pos - ee, sigma[-1:]]
+            [np.cos(d.qpos), np.sin(d.qpos), d.qvel, ee, goal_pos, goal_pos - ee, *extra_obs,
+             sigma[-1:]]
         ).astype(np.float32)
         info = {
             "ee": ee.copy(),
@@ -439,5 +515,6 @@ class ResolvedAccelerationArmEnv(gym.Env, EzPickle):
             "distance": float(np.linalg.norm(ee - goal_pos)),
             "optimal_distance": float(self.optimal_distance),
             "numerical_failure": bool(numerical_failure),
+            **extra_info,
         }
         return obs, info

@@ -110,6 +110,14 @@ class TwoLinkEnv(ResolvedAccelerationArmEnv):
     kinematics = TwoLinkKinematics()
     workspace = kinematics.workspace
 
+    def _scene_markers(self) -> list:
+        from drrac_gym.envs import rendering as r
+
+        markers = super()._scene_markers()
+        for radius in (self.workspace.r_inner, self.workspace.r_outer):
+            markers += r.circle(self._base, radius, 0.004, r.BOUNDARY_RGBA)
+        return markers
+
     def _sample_start(self) -> np.ndarray:
         rng = self.np_random
         q2 = rng.uniform(MIN_ELBOW, np.pi - MIN_ELBOW) * rng.choice((-1.0, 1.0))

@@ -30,7 +30,7 @@
   </asset>
   <worldbody>
     <light pos="0 0 3" dir="0 0 -1" directional="true"/>
-    <geom name="floor" type="plane" size="1.6 1.6 0.01" pos="0 0 -0.05" material="grid"/>
+    <geom name="floor" type="plane" size="3 3 0.01" pos="0 0 -0.05" material="grid"/>
     <camera name="top" pos="0 0 3.2" xyaxes="1 0 0 0 1 0" fovy="45"/>
     <geom name="base" type="cylinder" size="0.05 0.03" material="joint"/>
     <body name="link1">

@@ -1,0 +1,102 @@
+"""Rendering with MuJoCo's own renderer, plus scene markers (goal, target, workspace boundary,
+end-effector trail).
+
+No OpenGL context exists until the first frame is asked for. Headless machines need
+``MUJOCO_GL=egl`` or ``MUJOCO_GL=osmesa`` (Debian: ``libosmesa6``) set before MuJoCo is imported.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import mujoco
+import numpy as np
+
+GOAL_RGBA = (0.1, 0.85, 0.2, 1.0)
+TARGET_RGBA = (0.95, 0.85, 0.1, 1.0)
+BOUNDARY_RGBA = (0.3, 0.3, 0.9, 0.35)
+TRAIL_RGBA = (0.9, 0.3, 0.1, 0.6)
+
+
+@dataclass(frozen=True)
+class Marker:
+    """A decoration drawn into the scene each frame (world frame, m)."""
+
+    type: mujoco.mjtGeom
+    size: tuple[float, float, float]
+    pos: np.ndarray
+    rgba: tuple[float, float, float, float]
+    mat: np.ndarray | None = None
+    to: np.ndarray | None = None  # for connectors (capsule/line from pos to to)
+
+
+def sphere(pos: np.ndarray, radius: float, rgba: tuple[float, ...]) -> Marker:
+    return Marker(mujoco.mjtGeom.mjGEOM_SPHERE, (radius, radius, radius), np.asarray(pos), rgba)
+
+
+def polyline(points: np.ndarray, width: float, rgba: tuple[float, ...]) -> list[Marker]:
+    """Capsules joining consecutive ``points`` (k, 3)."""
+    return [
+        Marker(mujoco.mjtGeom.mjGEOM_CAPSULE, (width, 0, 0), a, rgba, to=b)
+        for a, b in zip(points[:-1], points[1:])
+    ]
+
+
+def circle(center: np.ndarray, radius: float, width: float, rgba: tuple[float, ...],
+           segments: int = 72) -> list[Marker]:
+    """Horizontal circle of ``radius`` about ``center`` (3,)."""
+    angles = np.linspace(0.0, 2.0 * np.pi, segments + 1)
+    points = center + radius * np.stack([np.cos(angles), np.sin(angles), np.zeros_like(angles)], 1)
+    return polyline(points, width, rgba)
+
+
+def _add(scene: mujoco.MjvScene, marker: Marker) -> None:
+    if scene.ngeom >= scene.maxgeom:
+        return
+    geom = scene.geoms[scene.ngeom]
+    mat = np.eye(3).ravel() if marker.mat is None else np.asarray(marker.mat, float).ravel()
+    mujoco.mjv_initGeom(geom, marker.type, np.asarray(marker.size, float), marker.pos, mat,
+                        np.asarray(marker.rgba, np.float32))
+    if marker.to is not None:
+        mujoco.mjv_connector(geom, marker.type, marker.size[0], marker.pos, marker.to)
+    scene.ngeom += 1
+
+
+class ArmRenderer:
+    """``rgb_array`` frames through ``mujoco.Renderer``; ``human`` through MuJoCo's passive viewer."""
+
+    def __init__(self, model: mujoco.MjModel, data: mujoco.MjData, mode: str, width: int,
+                 height: int, camera: str | int | None) -> None:
+        self.model, self.data, self.mode, self.camera = model, data, mode, camera
+        self._renderer = None
+        self._viewer = None
+        if mode == "rgb_array":
+            model.vis.global_.offwidth = max(model.vis.global_.offwidth, width)
+            model.vis.global_.offheight = max(model.vis.global_.offheight, height)
+            self._renderer = mujoco.Renderer(model, height=height, width=width, max_geom=4000)
+        else:
+            from mujoco import viewer
+
+            self._viewer = viewer.launch_passive(model, data)
+
+    def render(self, markers: list[Marker]) -> np.ndarray | None:
+        if self._renderer is not None:
+            camera = -1 if self.camera is None else self.camera
+            self._renderer.update_scene(self.data, camera=camera)
+            for marker in markers:
+                _add(self._renderer.scene, marker)
+            return self._renderer.render()
+        with self._viewer.lock():
+            self._viewer.user_scn.ngeom = 0
+            for marker in markers:
+                _add(self._viewer.user_scn, marker)
+        self._viewer.sync()
+        return None
+
+    def close(self) -> None:
+        if self._renderer is not None:
+            self._renderer.close()
+            self._renderer = None
+        if self._viewer is not None:
+            self._viewer.close()
+            self._viewer = None
