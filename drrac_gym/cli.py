@@ -1,4 +1,4 @@
-"""The ``drrac-gym`` command: ``list`` and ``reproduce``."""
+"""The ``drrac-gym`` command: ``list``, ``reproduce`` and ``evaluate``."""
 
 from __future__ import annotations
 
@@ -37,6 +37,54 @@ def _reproduce(args: argparse.Namespace) -> int:
     return 0 if all(c.passed for c in claims) else 1
 
 
+def _evaluate(args: argparse.Namespace) -> int:
+    from drrac_gym.evaluation import run_cli
+
+    return run_cli(args)
+
+
+class _OneLineErrorParser(argparse.ArgumentParser):
+    """Reports a usage error as one line on stderr (exit code 2), without the usage block."""
+
+    def error(self, message: str):  # type: ignore[override]
+        self.exit(2, f"{self.prog}: error: {message}\n")
+
+    def parse_known_args(self, args=None, namespace=None):  # type: ignore[override]
+        namespace, extras = super().parse_known_args(args, namespace)
+        if extras:
+            self.error(f"unrecognized arguments: {' '.join(extras)}")
+        return namespace, extras
+
+
+def _add_evaluate(sub: argparse._SubParsersAction) -> None:
+    ev = sub.add_parser(
+        "evaluate", help="paired comparison of policies × controllers (CSV, JSON, Markdown)",
+        description="Run every policy under every controller on the same reset seeds and "
+        "write episodes.csv, summary.csv, summary.json and summary.md.",
+    )
+    ev.__class__ = _OneLineErrorParser
+    ev.add_argument("--env", default="drrac_gym/TwoLink-v0", help="env id")
+    ev.add_argument("--controller", nargs="+", default=["darac", "drrac"], metavar="NAME",
+                    help="controllers (default: darac drrac)")
+    ev.add_argument("--policy", nargs="+", default=["goal", "projected", "detour"],
+                    metavar="POLICY", help="baselines (goal, projected, detour) or SB3 .zip files")
+    ev.add_argument("--episodes", type=int, default=10, help="episodes per pair")
+    ev.add_argument("--seed", type=int, default=0, help="episode i uses reset seed SEED + i")
+    ev.add_argument("--workers", type=int, default=1, help="worker processes")
+    ev.add_argument("--out", default="out/evaluate", help="output directory")
+    ev.add_argument("--env-kwargs", nargs="*", default=[], metavar="K=V",
+                    help="env constructor kwargs (Python literals)")
+    ev.add_argument("--max-episode-steps", type=int, default=None,
+                    help="override the env's time limit (steps)")
+    ev.add_argument("--algo", default=None, help="SB3 algorithm of the .zip policies")
+    ev.add_argument("--margin", type=float, default=None,
+                    help="boundary margin of projected/detour (m, default 0.02)")
+    ev.add_argument("--reference", default=None,
+                    help="reference policy of the paired differences (default: the first)")
+    ev.add_argument("--no-progress", action="store_true", help="no progress bar")
+    ev.set_defaults(run=_evaluate)
+
+
 def build_parser() -> argparse.ArgumentParser:
     parser = argparse.ArgumentParser(prog="drrac-gym", description=__doc__)
     sub = parser.add_subparsers(dest="command", required=True)
@@ -45,6 +93,7 @@ def build_parser() -> argparse.ArgumentParser:
     rep.add_argument("--out", default="out/reproduce", help="output directory")
     rep.add_argument("--quick", action="store_true", help="shorter runs (for tests)")
     rep.set_defaults(run=_reproduce)
+    _add_evaluate(sub)
     return parser
 
 

@@ -1,0 +1,141 @@
+"""drrac-gym evaluate: paired design, outputs, statistics, workers, SB3 models and bad input."""
+
+import csv
+import json
+import math
+import subprocess
+import sys
+
+import numpy as np
+import pytest
+
+from drrac_gym.cli import main
+from drrac_gym.evaluation import (
+    EvalConfig,
+    detect_algo,
+    evaluate,
+    summarize,
+    t_quantile_975,
+)
+
+SHORT = ["--episodes", "3", "--max-episode-steps", "6", "--no-progress"]
+
+
+def run_cli(out, *extra):
+    return main(["evaluate", "--out", str(out), *SHORT, *extra])
+
+
+def read_csv(path):
+    with open(path, newline="") as f:
+        return list(csv.DictReader(f))
+
+
+def test_outputs_and_paired_design(tmp_path, capsys):
+    assert run_cli(tmp_path, "--policy", "goal", "projected", "detour", "--seed", "5") == 0
+    printed = capsys.readouterr().out
+    assert "fluctuation_count" in printed and "projected − goal" in printed
+    rows = read_csv(tmp_path / "episodes.csv")
+    assert len(rows) == 2 * 3 * 3
+    for key in ("env", "controller", "policy", "episode", "seed", "goal_0", "goal_1", "reachable",
+                "fluctuation_count", "self_motion", "return"):
+        assert key in rows[0]
+    # Paired: episode i has seed 5 + i and the same goal in every (controller, policy).
+    by_episode = {}
+    for r in rows:
+        assert int(r["seed"]) == 5 + int(r["episode"])
+        by_episode.setdefault(r["episode"], set()).add((r["goal_0"], r["goal_1"]))
+    assert all(len(goals) == 1 for goals in by_episode.values())
+    summary = json.loads((tmp_path / "summary.json").read_text())
+    assert summary["reference"] == "goal" and summary["confidence"] == 0.95
+    rec = next(s for s in summary["summary"] if s["controller"] == "darac"
+               and s["policy"] == "goal" and s["metric"] == "return")
+    values = [float(r["return"]) for r in rows if r["controller"] == "darac"
+              and r["policy"] == "goal"]
+    assert rec["n"] == 3 and rec["mean"] == pytest.approx(np.mean(values))
+    kinds = {r["kind"] for r in read_csv(tmp_path / "summary.csv")}
+    assert kinds == {"mean", "paired_difference"}
+    md = (tmp_path / "summary.md").read_text()
+    assert "| controller" in md and "Paired differences" in md
+
+
+def test_workers_give_bitwise_identical_results(tmp_path):
+    a, b = tmp_path / "w1", tmp_path / "w2"
+    assert run_cli(a, "--workers", "1", "--policy", "goal", "detour") == 0
+    assert run_cli(b, "--workers", "2", "--policy", "goal", "detour") == 0
+    for name in ("episodes.csv", "summary.csv", "summary.md"):
+        assert (a / name).read_bytes() == (b / name).read_bytes(), name
+    ja, jb = (json.loads((d / "summary.json").read_text()) for d in (a, b))
+    ja.pop("config"), jb.pop("config")
+    assert ja == jb
+
+
+def test_sb3_zip_policy(tmp_path):
+    import gymnasium as gym
+    from stable_baselines3 import PPO
+
+    env = gym.make("drrac_gym/TwoLink-v0")
+    PPO("MlpPolicy", env, n_steps=32, batch_size=32, seed=0, device="cpu").save(tmp_path / "ppo")
+    env.close()
+    path = str(tmp_path / "ppo.zip")
+    assert detect_algo(path) == "PPO"
+    rows = evaluate(EvalConfig(controllers=("drrac",), policies=("goal", path), episodes=1,
+                               max_episode_steps=3))
+    assert [r["policy"] for r in rows] == ["goal", "ppo"]
+    assert all(r["steps"] == 3 for r in rows)
+
+
+def test_summary_statistics_known_values():
+    rows = [{"controller": "c", "policy": p, "episode": i, "return": v, "settling_time": s}
+            for p, vals in (("a", [1.0, 2.0, 3.0]), ("b", [2.0, 4.0, 9.0]))
+            for i, (v, s) in enumerate(zip(vals, [None, 1.0, 2.0]))]
+    stats = summarize(rows)
+    rec = next(r for r in stats["summary"] if r["policy"] == "a" and r["metric"] == "return")
+    assert rec["mean"] == 2.0 and rec["std"] == 1.0
+    assert rec["ci_high"] - 2.0 == pytest.approx(4.302652730 / math.sqrt(3))
+    st = next(r for r in stats["summary"] if r["policy"] == "a" and r["metric"] == "settling_time")
+    assert st["n"] == 2  # the None is left out
+    diff = next(r for r in stats["paired"] if r["metric"] == "return")
+    assert diff["reference"] == "a" and diff["mean"] == pytest.approx(3.0)  # diffs 1, 2, 6
+
+
+def test_t_quantile():
+    assert t_quantile_975(1) == pytest.approx(12.7062, abs=1e-4)
+    assert t_quantile_975(30) == pytest.approx(2.0423, abs=1e-4)
+    assert t_quantile_975(31) == pytest.approx(2.0395, abs=1e-4)
+    assert t_quantile_975(60) == pytest.approx(2.0003, abs=1e-4)
+    assert t_quantile_975(100000) == pytest.approx(1.95999, abs=1e-4)
+
+
+@pytest.mark.parametrize("args, needle", [
+    (["--env", "Nope-v0"], "unknown env id 'Nope-v0'; allowed: drrac_gym/TwoLink-v0"),
+    (["--policy", "goal", "bogus"], "unknown policy 'bogus'; allowed: goal, projected, detour"),
+    (["--policy", "/nonexistent/model.zip"], "policy file not found"),
+    (["--controller", "foo"], "unknown controller 'foo'; allowed: rac, darac, drrac"),
+    (["--env-kwargs", "foo=1"], "unknown env kwarg 'foo' for drrac_gym/TwoLink-v0; allowed:"),
+    (["--env-kwargs", "kp=-1"], "kp"),
+    (["--algo", "XYZ"], "unknown algorithm 'XYZ'; allowed: A2C"),
+    (["--workers", "0"], "--workers must be an integer >= 1"),
+    (["--bogus"], "unrecognized arguments: --bogus"),
+    (["--episodes", "x"], "invalid int value"),
+])
+def test_bad_input_one_line_exit_2(tmp_path, capsys, args, needle):
+    try:
+        code = main(["evaluate", "--out", str(tmp_path), "--no-progress", *args])
+    except SystemExit as exc:
+        code = exc.code
+    err = capsys.readouterr().err
+    assert code == 2
+    assert needle in err
+    assert len(err.strip().splitlines()) == 1 and "Traceback" not in err
+
+
+def test_bad_input_subprocess_has_no_traceback(tmp_path):
+    proc = subprocess.run(
+        [sys.executable, "-m", "drrac_gym.cli", "evaluate", "--policy", "nope", "--out",
+         str(tmp_path)], capture_output=True, text=True, timeout=120,
+    )
+    assert proc.returncode == 2
+    assert proc.stderr.strip().splitlines() == [
+        "drrac-gym evaluate: error: unknown policy 'nope'; allowed: goal, projected, detour, or a "
+        "path to a Stable-Baselines3 .zip"
+    ]
