@@ -7,6 +7,8 @@ from gymnasium.envs.registration import register, registry
 #: env id -> (entry point, max_episode_steps)
 ENV_SPECS: dict[str, tuple[str, int]] = {
     "drrac_gym/TwoLink-v0": ("drrac_gym.envs.two_link:TwoLinkEnv", 60),
+    "drrac_gym/Puma560Position-v0": ("drrac_gym.envs.puma560:Puma560PositionEnv", 100),
+    "drrac_gym/Puma560Pose-v0": ("drrac_gym.envs.puma560:Puma560PoseEnv", 100),
 }
 
 
