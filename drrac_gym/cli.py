@@ -21,20 +21,9 @@ def _list(args: argparse.Namespace) -> int:
 
 
 def _reproduce(args: argparse.Namespace) -> int:
-    from tabulate import tabulate
+    from drrac_gym.reproduce import reproduce
 
-    from drrac_gym.reproduce import claims_table, two_link_claims, write_claims
-
-    duration = 1.0 if args.quick else None
-    claims, summary = two_link_claims(duration)
-    print("two-link, tip (0, 0.5) -> target (0, 1.2) outside the workspace (Figs. 3/4):")
-    print(tabulate([(c, *v.values()) for c, v in summary.items()],
-                   headers=("controller", *next(iter(summary.values())).keys()), floatfmt=".4g"))
-    print()
-    print(claims_table(claims))
-    write_claims(claims, args.out)
-    print(f"\nwrote {args.out}/claims.md and claims.json")
-    return 0 if all(c.passed for c in claims) else 1
+    return reproduce(args.out, quick=args.quick, only=args.only)
 
 
 def _evaluate(args: argparse.Namespace) -> int:
@@ -92,6 +81,7 @@ def build_parser() -> argparse.ArgumentParser:
     rep = sub.add_parser("reproduce", help="re-run the paper's scenarios and check its claims")
     rep.add_argument("--out", default="out/reproduce", help="output directory")
     rep.add_argument("--quick", action="store_true", help="shorter runs (for tests)")
+    rep.add_argument("--only", nargs="+", metavar="NAME", help="run only these scenario groups")
     rep.set_defaults(run=_reproduce)
     _add_evaluate(sub)
     return parser

@@ -40,9 +40,9 @@ from drrac_gym.metrics import METRIC_NAMES
 
 __all__ = [
     "ALGOS",
+    "TABLE_METRICS",
     "EvalConfig",
     "EvaluationError",
-    "TABLE_METRICS",
     "detect_algo",
     "evaluate",
     "format_table",
@@ -528,8 +528,9 @@ def write_outputs(
 def markdown_report(stats: dict[str, Any], config: EvalConfig | None = None) -> str:
     lines = []
     if config is not None:
-        lines += [f"# {config.env_id}: {config.episodes} paired episodes per controller × policy "
-                  f"(reset seeds {config.seed}…{config.seed + config.episodes - 1})", ""]
+        title = (f"# {config.env_id}: {config.episodes} paired episodes per controller × policy "
+                 f"(reset seeds {config.seed}…{config.seed + config.episodes - 1})")
+        lines += [title, ""]
     lines += ["Mean ± 95 % t-interval half-width.", "", format_table(stats, "github"), ""]
     if stats["paired"]:
         lines += [f"Paired differences against `{stats['reference']}` (same episodes).", "",

@@ -132,10 +132,9 @@ def test_bad_input_one_line_exit_2(tmp_path, capsys, args, needle):
 def test_bad_input_subprocess_has_no_traceback(tmp_path):
     proc = subprocess.run(
         [sys.executable, "-m", "drrac_gym.cli", "evaluate", "--policy", "nope", "--out",
-         str(tmp_path)], capture_output=True, text=True, timeout=120,
+         str(tmp_path)], capture_output=True, text=True, timeout=120, check=False,
     )
     assert proc.returncode == 2
-    assert proc.stderr.strip().splitlines() == [
-        "drrac-gym evaluate: error: unknown policy 'nope'; allowed: goal, projected, detour, or a "
-        "path to a Stable-Baselines3 .zip"
-    ]
+    expected = ("drrac-gym evaluate: error: unknown policy 'nope'; allowed: goal, projected, "
+                "detour, or a path to a Stable-Baselines3 .zip")
+    assert proc.stderr.strip().splitlines() == [expected]
