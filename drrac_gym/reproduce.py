@@ -9,11 +9,13 @@ from __future__ import annotations
 
 import json
 import os
+import sys
 from collections.abc import Callable
 from dataclasses import asdict, dataclass
 
 import numpy as np
 
+from drrac_gym import figures
 from drrac_gym.scenarios import TWO_LINK_OUTSIDE, TWO_LINK_SINGULAR, ScenarioRun, run_scenario
 
 #: Controllers compared in every scenario.
@@ -55,10 +57,17 @@ def _claim(scenario: str, claim: str, quantity: str, values: dict[str, float], c
                  bool(test(values["darac"], values["drrac"])))
 
 
-def two_link_claims(duration: float | None = None) -> tuple[list[Claim], dict[str, dict]]:
-    """Run Figs. 3/4 and 5 under DARAC and DRRAC; return the claims and the summaries."""
+def two_link_claims(duration: float | None = None, out_dir: str | None = None
+                    ) -> tuple[list[Claim], dict[str, dict]]:
+    """Run Figs. 3/4 and 5 under DARAC and DRRAC; return the claims and the Fig. 3/4 summaries.
+    With ``out_dir``, also draw ``two_link_outside.png`` and ``two_link_singular.png``."""
     outside = {c: run_scenario(TWO_LINK_OUTSIDE, c, duration) for c in COMPARED}
     singular = {c: run_scenario(TWO_LINK_SINGULAR, c, duration) for c in COMPARED}
+    if out_dir is not None:
+        figures.fluctuation_figure(outside, os.path.join(out_dir, "two_link_outside.png"),
+                                   TWO_LINK_OUTSIDE.description)
+        figures.error_figure(singular, os.path.join(out_dir, "two_link_singular.png"),
+                             TWO_LINK_SINGULAR.description)
     summary = {c: two_link_summary(r) for c, r in outside.items()}
     pick = lambda key: {c: summary[c][key] for c in COMPARED}  # noqa: E731
     name = TWO_LINK_OUTSIDE.name
@@ -82,6 +91,35 @@ def two_link_claims(duration: float | None = None) -> tuple[list[Claim], dict[st
     return claims, summary
 
 
+#: Runs beyond the paper on the Fig. 3/4 scenario: (label, controller, env kwargs).
+BEYOND_PAPER = (
+    ("rac", "rac", {}),
+    ("wampler_leifer", "wampler_leifer", {}),
+    ("darac, torque held over Δt", "darac", {"torque_hold": "control"}),
+    ("drrac, torque held over Δt", "drrac", {"torque_hold": "control"}),
+)
+
+
+def beyond_paper(duration: float | None = None, out_dir: str | None = None) -> list[tuple]:
+    """The undamped law, Wampler–Leifer (C = K_D I) and a zero-order hold of torque on the
+    Fig. 3/4 scenario — not in the paper. Rows: label, numerical failure, end time, RMS
+    |v_minᵀq̇| after 0.5 s, tip error range after 0.5 s."""
+    rows, runs = [], {}
+    for label, controller, kwargs in BEYOND_PAPER:
+        run = run_scenario(TWO_LINK_OUTSIDE, controller, duration, **kwargs)
+        late = run.trace["time"] >= min(SETTLED_AFTER, run.trace["time"][-1])
+        rows.append((label, run.final_info["numerical_failure"], float(run.trace["time"][-1]),
+                     float(np.sqrt(np.mean(run.trace["degenerate_speed"][late] ** 2))),
+                     float(np.ptp(run.error[late]))))
+        if not kwargs:
+            runs[controller] = run
+    if out_dir is not None:
+        figures.fluctuation_figure(
+            runs, os.path.join(out_dir, "two_link_beyond_paper.png"),
+            "beyond the paper: undamped RAC and Wampler–Leifer, " + TWO_LINK_OUTSIDE.description)
+    return rows
+
+
 def write_claims(claims: list[Claim], out_dir: str) -> None:
     """``claims.json`` and ``claims.md`` in ``out_dir``."""
     os.makedirs(out_dir, exist_ok=True)
@@ -98,3 +136,41 @@ def claims_table(claims: list[Claim], fmt: str = "simple") -> str:
              "PASS" if c.passed else "FAIL") for c in claims]
     return tabulate(rows, headers=("scenario", "claim", "quantity", "DARAC", "DRRAC",
                                    "criterion", "result"), tablefmt=fmt)
+
+
+#: Scenario groups of ``drrac-gym reproduce``; ``--only`` picks among these names.
+GROUPS = ("two_link", "beyond_paper")
+
+
+def reproduce(out_dir: str, quick: bool = False, only: list[str] | None = None) -> int:
+    """Run the scenario groups, print the tables, write figures and ``claims.{md,json}`` to
+    ``out_dir``; return the exit code (1 if a claim fails, 2 for an unknown group)."""
+    from tabulate import tabulate
+
+    selected = list(GROUPS) if not only else list(only)
+    unknown = sorted(set(selected) - set(GROUPS))
+    if unknown:
+        print(f"drrac-gym reproduce: unknown scenario group(s) {unknown}; allowed: "
+              f"{', '.join(GROUPS)}", file=sys.stderr)
+        return 2
+    duration = 1.0 if quick else None
+    os.makedirs(out_dir, exist_ok=True)
+    claims: list[Claim] = []
+    if "two_link" in selected:
+        group_claims, summary = two_link_claims(duration, out_dir)
+        claims += group_claims
+        print(TWO_LINK_OUTSIDE.description + ":")
+        print(tabulate([(c, *v.values()) for c, v in summary.items()],
+                       headers=("controller", *next(iter(summary.values())).keys()),
+                       floatfmt=".4g"), end="\n\n")
+    if "beyond_paper" in selected:
+        print("beyond the paper, " + TWO_LINK_OUTSIDE.description + ":")
+        print(tabulate(beyond_paper(duration, out_dir),
+                       headers=("run", "numerical failure", "end (s)",
+                                "RMS |v_minᵀq̇| after 0.5 s", "error range after 0.5 s (m)"),
+                       floatfmt=".4g"), end="\n\n")
+    if claims:
+        print(claims_table(claims))
+    write_claims(claims, out_dir)
+    print(f"\nwrote figures and claims.md / claims.json to {out_dir}")
+    return 0 if all(c.passed for c in claims) else 1
