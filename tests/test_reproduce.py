@@ -49,3 +49,15 @@ def test_claims_pass_and_reproduce_writes_them(tmp_path):
     assert all(c.passed for c in claims), [c for c in claims if not c.passed]
     assert main(["reproduce", "--quick", "--out", str(tmp_path)]) == 0
     assert (tmp_path / "claims.md").read_text().count("PASS") == len(claims)
+    for figure in ("two_link_outside", "two_link_singular", "two_link_beyond_paper"):
+        assert (tmp_path / f"{figure}.png").stat().st_size > 10_000
+
+
+def test_reproduce_rejects_an_unknown_group(tmp_path, capsys):
+    assert main(["reproduce", "--only", "three_link", "--out", str(tmp_path)]) == 2
+    assert "three_link" in capsys.readouterr().err
+
+
+def test_undamped_rac_breaks_down_beyond_the_paper():
+    run = run_scenario(TWO_LINK_OUTSIDE, "rac")
+    assert run.final_info["numerical_failure"] and run.trace["time"][-1] < 0.3
