@@ -81,7 +81,8 @@ def run_scenario(
     """Run ``scenario`` under ``controller`` for ``duration`` s (default: the scenario's),
     commanding its target at every tick. Extra ``env_kwargs`` override the scenario's."""
     kwargs = {**scenario.env_kwargs, **env_kwargs, "controller": controller}
-    env = gym.make(scenario.env_id, max_episode_steps=None, **kwargs)
+    # (max_episode_steps=None would keep the registered limit: lift it, the duration rules.)
+    env = gym.make(scenario.env_id, max_episode_steps=2**62, **kwargs)
     try:
         base = env.unwrapped
         _, info = env.reset(
@@ -98,3 +99,67 @@ def run_scenario(
         return ScenarioRun(scenario, controller, concatenate_ticks(ticks), info, base.control_period)
     finally:
         env.close()
+
+
+# ---------------------------------------------------------------------------- PUMA 560 (section 5)
+def _puma_scenarios() -> dict[str, Scenario]:
+    from drrac_gym.robots.puma560 import QR, fk, paper_to_base
+    from drrac_gym.envs.puma560 import mat_to_quat
+
+    start = tuple(paper_to_base((-0.1, 0.2, 0.8)))
+    branch = ("right", "up", "flip")
+    paper = {"max_speed": 0.1}  # K_P 64, K_D 16, Δt 3 ms, Lin–Wu ρ are the env defaults
+    T_qr = fk(QR)
+    qr_pose = tuple(np.r_[T_qr[:3, 3], mat_to_quat(T_qr[:3, :3])])
+    return {
+        "PUMA_EXP1": Scenario(
+            name="puma_exp1",
+            env_id="drrac_gym/Puma560Position-v0",
+            reset_options={"ee0": start, "branch": branch},
+            target=tuple(paper_to_base((0.15, -0.15, 0.8))),
+            duration=12.0,
+            env_kwargs=paper,
+            description="PUMA exp. 1: wrist centre paper (−0.1, 0.2, 0.8) → (0.15, −0.15, 0.8), "
+            "the straight path crosses the unreachable cylinder",
+        ),
+        "PUMA_EXP2": Scenario(
+            name="puma_exp2",
+            env_id="drrac_gym/Puma560Position-v0",
+            reset_options={"ee0": start, "branch": branch},
+            target=tuple(paper_to_base((-0.05, 0.05, 0.8))),
+            duration=12.0,
+            env_kwargs=paper,
+            description="PUMA exp. 2: target paper (−0.05, 0.05, 0.8), inside the unreachable "
+            "cylinder",
+        ),
+        "PUMA_EXP3": Scenario(
+            name="puma_exp3",
+            env_id="drrac_gym/Puma560Pose-v0",
+            reset_options={"ee0": start + (1.0, 0.0, 0.0, 0.0), "branch": branch},
+            target=qr_pose,
+            duration=6.0,
+            env_kwargs=paper,
+            description="PUMA exp. 3: pose target = wrist centre and flange orientation of qr "
+            "(q5 = 0, wrist singular)",
+        ),
+        "PUMA_ONE_SAMPLE": Scenario(
+            name="puma_one_sample",
+            env_id="drrac_gym/Puma560Pose-v0",
+            reset_options={"q0": tuple(QR), "qd0": (0.0, 0.0, 0.0, 0.05, 0.0, 0.0)},
+            target=qr_pose,
+            duration=0.045,
+            env_kwargs=paper,
+            description="PUMA one-sample removal (eq. 27): at qr with q̇4 = 0.05 rad/s, target qr",
+        ),
+    }
+
+
+_PUMA = _puma_scenarios()
+#: The paper's PUMA 560 experiments 1–3 (paper frame mapped with ``paper_to_base``; start on the
+#: "right, up, flip" branch, q ≈ (−21.3°, 97.3°, −125.3°, 0, 28.0°, 21.3°); V_max 0.1 m/s).
+PUMA_EXP1: Scenario = _PUMA["PUMA_EXP1"]
+PUMA_EXP2: Scenario = _PUMA["PUMA_EXP2"]
+PUMA_EXP3: Scenario = _PUMA["PUMA_EXP3"]
+#: Beyond the paper (eq. 27): DRRAC removes the null-direction joint rate in one sample.
+PUMA_ONE_SAMPLE: Scenario = _PUMA["PUMA_ONE_SAMPLE"]
+PUMA_SCENARIOS: tuple[Scenario, ...] = (PUMA_EXP1, PUMA_EXP2, PUMA_EXP3, PUMA_ONE_SAMPLE)
