@@ -2,9 +2,9 @@
 
 Each policy is built from an env (``GoalPolicy(env)``; any env whose unwrapped env is a
 :class:`~drrac_gym.envs.arm_env.ResolvedAccelerationArmEnv`) and reads the end-effector and goal
-positions from the observation, whose layout is
-``[cos q (n), sin q (n), q̇ (n), ee (p), goal (p), goal − ee (p), σ_min]`` with n =
-``n_joints`` and p = ``position_dim``. It returns the action that commands its chosen target
+positions from the observation, whose layout starts
+``[cos q (n), sin q (n), q̇ (n), ee (p), goal (p), goal − ee (p), ...]`` with n = ``n_joints``
+and p = ``position_dim`` (σ_min, and the pose env's orientation entries, follow). It returns the action that commands its chosen target
 through the env's action mapping (``action_from_target``, vectorised): ``"absolute"`` (target box)
 or ``"goal_offset"`` mode. ``predict`` takes one observation (obs_dim,) or a batch (N, obs_dim)
 from a vector env and returns actions of shape (act_dim,) or (N, act_dim), float32, and the
@@ -25,9 +25,10 @@ Policies (``margin`` in metres, default :data:`DEFAULT_MARGIN`):
 The workspace geometry comes from ``env.unwrapped.workspace``, which must provide
 ``project_inside(x, margin)`` and ``detour_waypoint(start, goal, margin)`` (see
 :class:`drrac_gym.robots.workspace.Workspace`). For an env whose action has more components than
-the position (the pose env: position + orientation quaternion), the extra target components are
-the goal's, read from ``env.unwrapped.goal`` at each call (so for a batch from a vector env they
-are those of the env the policy was built from; use one policy per env there).
+the position (the pose env: position + orientation), the extra components command the goal's
+orientation, read from ``env.unwrapped.goal`` through the env's ``action_from_target`` at each
+call (so for a batch from a vector env they are those of the env the policy was built from; use
+one policy per env there).
 """
 
 from __future__ import annotations
@@ -63,10 +64,10 @@ class ScriptedPolicy:
         self.observation_space = env.observation_space
         self.action_space = env.action_space
         self.obs_dim = int(np.prod(env.observation_space.shape))
-        if self.obs_dim != 3 * self.n_joints + 3 * p + 1:
+        if self.obs_dim < 3 * self.n_joints + 3 * p + 1:
             raise ValueError(
                 f"observation of size {self.obs_dim} does not match the drrac_gym layout "
-                f"(3·{self.n_joints} + 3·{p} + 1)"
+                f"(at least 3·{self.n_joints} + 3·{p} + 1)"
             )
         self.act_dim = int(np.prod(env.action_space.shape))
         self.action_mode = base.action_mode
@@ -113,21 +114,24 @@ class ScriptedPolicy:
     def actions_from_targets(self, targets: np.ndarray, goals: np.ndarray) -> np.ndarray:
         """Actions (N, act_dim) commanding position targets (N, p) (vectorised
         ``action_from_target``; targets are clipped to the target box first)."""
-        p, n = self.position_dim, targets.shape[0]
-        full = np.empty((n, self.act_dim))
-        full[:, :p] = targets
-        if self.act_dim > p:
-            full[:, p:] = np.asarray(self._base.goal, dtype=float)[p : self.act_dim]
-        full = np.clip(full, self._low, self._high)
+        p = self.position_dim
+        pos = np.clip(targets, self._low[:p], self._high[:p])
         if self.action_mode == "absolute":
-            action = (full - self._center) / self._half
+            action = (pos - self._center[:p]) / self._half[:p]
         else:
-            ref = np.empty_like(full)
-            ref[:, :p] = goals
-            if self.act_dim > p:
-                ref[:, p:] = full[:, p:]
-            action = (full - ref) / self._scale
+            action = (pos - goals) / self._scale
+        if self.act_dim > p:
+            action = np.hstack([action, np.broadcast_to(self._extra_action(), (len(pos),
+                                                                               self.act_dim - p))])
         return np.clip(action, -1.0, 1.0).astype(np.float32)
+
+    def _extra_action(self) -> np.ndarray:
+        """Action components beyond the position (pose env: orientation), commanding the goal's
+        (``env.unwrapped.goal``) through the env's own ``action_from_target``."""
+        base, p = self._base, self.position_dim
+        goal = np.asarray(base.goal, dtype=float)
+        target = np.r_[np.clip(goal[:p], self._low[:p], self._high[:p]), goal[p:]]
+        return np.asarray(base.action_from_target(target), dtype=float)[p:]
 
     def __repr__(self) -> str:
         return f"{type(self).__name__}()"
