@@ -32,12 +32,15 @@ system-deps:
 
 demo: $(VENV)/.base
 	$(VENV)/bin/drrac-gym reproduce --out out/reproduce
+	$(VENV)/bin/drrac-gym evaluate --env drrac_gym/TwoLink-v0 --controller darac drrac \
+	  --policy goal projected detour --episodes 100 --seed 0 --workers 2 --out out/evaluate
 
 test: $(VENV)/.dev system-deps
 	$(PY) -m pytest
 
 bench: $(VENV)/.base
 	$(PY) benchmarks/bench_envs.py
+	$(PY) benchmarks/bench_evaluate.py
 
 clean:
 	rm -rf $(VENV) out build dist *.egg-info
