@@ -41,16 +41,11 @@ def fraction(name: str, value: Any) -> float:
 
 def gains(name: str, value: Any, size: int) -> np.ndarray:
     """A positive scalar or a per-axis array of ``size`` positive numbers → (size,) floats."""
-    try:
-        arr = np.asarray(value, dtype=float)
-    except (TypeError, ValueError):
-        raise TypeError(f"{name} must be a number or a sequence of {size} numbers, got {value!r}")
-    if arr.ndim == 0:
-        arr = np.full(size, float(arr))
-    if arr.shape != (size,):
-        raise ValueError(f"{name} must be a scalar or have shape ({size},), got shape {arr.shape}")
-    if not np.all(np.isfinite(arr)) or np.any(arr <= 0.0):
-        raise ValueError(f"{name} must be finite and > 0, got {arr.tolist()}")
+    if isinstance(value, (int, float, np.integer, np.floating)) and not isinstance(value, bool):
+        value = np.full(size, float(value))
+    arr = finite_vector(name, value, size)
+    if np.any(arr <= 0.0):
+        raise ValueError(f"{name} must be > 0 (a scalar or {size} per-axis values), got {arr.tolist()}")
     return arr
 
 
