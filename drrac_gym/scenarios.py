@@ -89,7 +89,7 @@ def run_scenario(
             seed=0, options={**scenario.reset_options, "goal": np.asarray(scenario.target)}
         )
         action = base.action_from_target(np.asarray(scenario.target))
-        steps = max(1, int(round((scenario.duration if duration is None else duration) / base.dt)))
+        steps = max(1, round((scenario.duration if duration is None else duration) / base.dt))
         ticks = []
         for _ in range(steps):
             _, _, terminated, truncated, info = env.step(action)
@@ -103,8 +103,8 @@ def run_scenario(
 
 # ---------------------------------------------------------------------------- PUMA 560 (section 5)
 def _puma_scenarios() -> dict[str, Scenario]:
-    from drrac_gym.robots.puma560 import QR, fk, paper_to_base
     from drrac_gym.envs.puma560 import mat_to_quat
+    from drrac_gym.robots.puma560 import QR, fk, paper_to_base
 
     start = tuple(paper_to_base((-0.1, 0.2, 0.8)))
     branch = ("right", "up", "flip")
@@ -163,3 +163,33 @@ PUMA_EXP3: Scenario = _PUMA["PUMA_EXP3"]
 #: Beyond the paper (eq. 27): DRRAC removes the null-direction joint rate in one sample.
 PUMA_ONE_SAMPLE: Scenario = _PUMA["PUMA_ONE_SAMPLE"]
 PUMA_SCENARIOS: tuple[Scenario, ...] = (PUMA_EXP1, PUMA_EXP2, PUMA_EXP3, PUMA_ONE_SAMPLE)
+
+
+def puma_experiment_summary() -> list[str]:
+    """One line of measured numbers per PUMA scenario and law (``python -m drrac_gym.scenarios``)."""
+    from drrac_gym.metrics import episode_metrics
+    from drrac_gym.robots.puma560 import Puma560WristWorkspace, base_to_paper
+
+    ws, lines = Puma560WristWorkspace(), []
+    for sc in PUMA_SCENARIOS:
+        for law in ("darac", "drrac"):
+            run = run_scenario(sc, law)
+            tr, goal = run.trace, np.asarray(sc.target[:3])
+            m = episode_metrics(tr, goal, ws.distance(goal), control_period=run.control_period)
+            low = tr["sigma_min"] < 0.01
+            limit = tr["joint_limit"].any(axis=1)
+            lines.append(
+                f"{sc.name:16s} {law:5s} t(σ<0.01)="
+                f"{tr['time'][np.argmax(low)] if low.any() else float('nan'):.3f}s "
+                f"fluct={m['fluctuation_count']} final_err={run.error[-1]:.2e}m "
+                f"final_ee(paper)={np.round(base_to_paper(tr['ee'][-1]), 4).tolist()} "
+                f"settle={m['settling_time']} limit_t="
+                f"{tr['time'][np.argmax(limit)] if limit.any() else None} "
+                f"q5={tr['qpos'][-1, 4]:.4f} qd4,qd6={tr['qvel'][-1, 3]:.4f},{tr['qvel'][-1, 5]:.4f} "
+                f"|v_min·qd|[0,1]={tr['degenerate_speed'][0]:.2e},{tr['degenerate_speed'][min(1, len(low) - 1)]:.2e}"
+            )
+    return lines
+
+
+if __name__ == "__main__":
+    print("\n".join(puma_experiment_summary()))

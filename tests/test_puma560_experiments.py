@@ -156,7 +156,7 @@ def test_exp3_drrac_no_counter_rotation_slow_approach_comes_to_rest(exp3):
     assert np.linalg.norm(qd[-1]) < 0.02  # measured 0.017 rad/s, decreasing
     assert np.linalg.norm(qd[-1]) < np.linalg.norm(qd[at(run, 3.0)])
     goal = np.asarray(PUMA_EXP3.target[:3])
-    kw = dict(control_period=0.003, goal_quat=np.asarray(PUMA_EXP3.target[3:]))
+    kw = {"control_period": 0.003, "goal_quat": np.asarray(PUMA_EXP3.target[3:])}
     assert (episode_metrics(run.trace, goal, 0.0, **kw)["degenerate_joint_travel"]
             < 0.1 * episode_metrics(darac.trace, goal, 0.0, **kw)["degenerate_joint_travel"])
     assert run.final_info["distance"] < 3e-3  # measured 1.6 mm

@@ -361,6 +361,48 @@ class Puma560WristWorkspace:
         x = np.asarray(x, dtype=float)
         return float(np.linalg.norm(self.project(x) - x))
 
+    def project_inside(self, x, margin: float = 0.0) -> np.ndarray:
+        """Nearest point of the reachable set shrunk by ``margin`` (m), as the two-link
+        ``Annulus.project_inside``: horizontal distance from the joint-1 axis at least
+        d3 + margin and arm-plane distance ‖(ρ, z)‖ at most r_max − margin (the 0.5 mm inner
+        sphere is ignored). In the (R, z) half-plane that set is a disc cut by R ≥ d3 + margin
+        (convex), so the nearest point keeps the azimuth; a point on the axis goes to the −y side.
+        """
+        x = np.asarray(x, dtype=float)
+        if x.shape != (3,) or not np.all(np.isfinite(x)):
+            raise ValueError(f"expected a finite 3-vector, got {x!r}")
+        a = self.d3 + margin
+        S2 = (self.r_max - margin) ** 2 + self.d3**2
+        if not (margin >= 0.0 and margin < self.r_max and a * a <= S2):
+            raise ValueError(f"margin must be in [0, ~{self.r_max / 2:.3f}] m, got {margin!r}")
+        R = float(np.hypot(x[0], x[1]))
+        u = x[:2] / R if R > 1e-15 else np.array([0.0, -1.0])
+        r, z = R, float(x[2])
+        r = max(r, a)
+        n2 = r * r + z * z
+        if n2 > S2:
+            scale = np.sqrt(S2 / n2)
+            r, z = r * scale, z * scale
+            if r < a:
+                r, z = a, float(np.copysign(np.sqrt(max(S2 - a * a, 0.0)), x[2]))
+        return np.r_[r * u, z]
+
+    def detour_waypoint(self, start, goal, margin: float = 0.0) -> np.ndarray | None:
+        """Waypoint around the unreachable cylinder when the horizontal projection of the
+        segment ``start → goal`` comes closer than d3 + margin/2 to the joint-1 axis, else None:
+        the planar :func:`~drrac_gym.robots.workspace.circle_detour` on the circle of radius
+        d3 + margin, its height interpolated between start and goal by horizontal path length,
+        then :meth:`project_inside` with ``margin``."""
+        from drrac_gym.robots.workspace import circle_detour
+
+        s, g = np.asarray(start, dtype=float), np.asarray(goal, dtype=float)
+        w = circle_detour(s[:2], g[:2], self.d3 + margin, self.d3 + 0.5 * margin)
+        if w is None:
+            return None
+        a, b = float(np.linalg.norm(w - s[:2])), float(np.linalg.norm(g[:2] - w))
+        z = s[2] + (g[2] - s[2]) * (a / (a + b) if a + b > 0.0 else 0.0)
+        return self.project_inside(np.r_[w, z], margin)
+
 
 __all__ = [
     "A2",

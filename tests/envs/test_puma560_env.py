@@ -32,7 +32,7 @@ def rollout(env, seed, steps=5, actions_seed=1):
     obs, info = env.reset(seed=seed)
     out = [obs]
     for _ in range(steps):
-        obs, reward, terminated, truncated, info = env.step(rng.uniform(-1, 1, env.action_space.shape))
+        obs, reward, _terminated, _truncated, info = env.step(rng.uniform(-1, 1, env.action_space.shape))
         out += [obs, np.array([reward]), info["ticks"]["qpos"]]
     return out
 
@@ -58,7 +58,7 @@ def test_info_and_ticks_follow_the_contract(make_env, env_id):
     extra = {"ee_quat", "orientation_error"} if pose_env else set()
     obs, info = env.reset(seed=3)
     assert set(info) == (STEP_INFO | extra) - {"ticks"}
-    obs, reward, terminated, truncated, info = env.step(env.action_space.sample())
+    obs, reward, _terminated, _truncated, info = env.step(env.action_space.sample())
     assert set(info) >= STEP_INFO | extra
     assert type(reward) is float and type(info["joint_limit_contacts"]) is int
     assert obs.dtype == np.float32 and obs.shape == env.observation_space.shape
@@ -259,3 +259,22 @@ def test_class_docstring_documents_every_constructor_argument(cls):
     for section in ("Action Space", "Observation Space", "Rewards", "Starting State", "Episode End",
                     "Arguments"):
         assert f"## {section}" in cls.__doc__
+
+
+def test_workspace_project_inside_and_detour_waypoint():
+    from drrac_gym.robots.puma560 import Puma560WristWorkspace
+
+    ws = Puma560WristWorkspace()
+    rng = np.random.default_rng(0)
+    for x in rng.uniform(-1.1, 1.1, (300, 3)):
+        p = ws.project_inside(x, 0.02)
+        assert ws.contains(p) and np.hypot(p[0], p[1]) >= ws.d3 + 0.02 - 1e-12
+        np.testing.assert_allclose(ws.project_inside(x, 0.0), ws.project(x), atol=2e-3)
+        if ws.contains(x) and np.hypot(x[0], x[1]) > 0.2 and np.linalg.norm(x) < 0.8:
+            np.testing.assert_allclose(p, x)
+    with pytest.raises(ValueError, match="margin"):
+        ws.project_inside([0.3, 0.0, 0.3], -0.1)
+    start, goal = paper_to_base([-0.1, 0.2, 0.8]), paper_to_base([0.15, -0.15, 0.8])
+    w = ws.detour_waypoint(start, goal, 0.03)
+    assert w is not None and ws.contains(w) and np.hypot(w[0], w[1]) >= ws.d3 + 0.03 - 1e-9
+    assert ws.detour_waypoint(start, paper_to_base([-0.3, 0.3, 0.7]), 0.03) is None
