@@ -7,10 +7,10 @@ import os
 import matplotlib
 
 matplotlib.use("Agg")
-import matplotlib.pyplot as plt  # noqa: E402
-import numpy as np  # noqa: E402
+import matplotlib.pyplot as plt
+import numpy as np
 
-from drrac_gym.scenarios import ScenarioRun  # noqa: E402
+from drrac_gym.scenarios import ScenarioRun
 
 COLORS = {"darac": "tab:red", "drrac": "tab:blue", "rac": "tab:gray", "wampler_leifer": "tab:green"}
 LABELS = {"darac": "DARAC", "drrac": "DRRAC", "rac": "RAC (undamped)",

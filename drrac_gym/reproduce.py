@@ -69,7 +69,7 @@ def two_link_claims(duration: float | None = None, out_dir: str | None = None
         figures.error_figure(singular, os.path.join(out_dir, "two_link_singular.png"),
                              TWO_LINK_SINGULAR.description)
     summary = {c: two_link_summary(r) for c, r in outside.items()}
-    pick = lambda key: {c: summary[c][key] for c in COMPARED}  # noqa: E731
+    pick = lambda key: {c: summary[c][key] for c in COMPARED}
     name = TWO_LINK_OUTSIDE.name
     claims = [
         _claim(name, "both laws reach the singular point (0, 1) at about 0.25–0.3 s",

@@ -168,7 +168,7 @@ class ResolvedAccelerationArmEnv(gym.Env, EzPickle):
         self.model.opt.timestep = self.physics_timestep
         self.data = mujoco.MjData(self.model)
         self.dt = self.control_period * self.ticks_per_step
-        self.metadata = {**self.metadata, "render_fps": int(round(1.0 / self.dt))}
+        self.metadata = {**self.metadata, "render_fps": round(1.0 / self.dt)}
         self.law = ResolvedAccelerationController(
             self.controller_name, self.damping, self.control_period,
             C=float(np.mean(self.kd)) if self.controller_name == "wampler_leifer" else None,
@@ -358,7 +358,7 @@ class ResolvedAccelerationArmEnv(gym.Env, EzPickle):
     def _parse_reset_options(self, options: dict[str, Any] | None):
         options = {} if options is None else options
         if not isinstance(options, dict):
-            raise ValueError(f"options must be a dict, got {type(options).__name__}")
+            raise ValueError(f"options must be a dict, got {type(options).__name__}")  # noqa: TRY004 (reset options raise ValueError)
         unknown = sorted(set(map(str, options)) - set(RESET_OPTIONS))
         if unknown:
             raise ValueError(

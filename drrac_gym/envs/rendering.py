@@ -8,6 +8,7 @@ No OpenGL context exists until the first frame is asked for. Headless machines n
 from __future__ import annotations
 
 from dataclasses import dataclass
+from itertools import pairwise
 
 import mujoco
 import numpy as np
@@ -38,7 +39,7 @@ def polyline(points: np.ndarray, width: float, rgba: tuple[float, ...]) -> list[
     """Capsules joining consecutive ``points`` (k, 3)."""
     return [
         Marker(mujoco.mjtGeom.mjGEOM_CAPSULE, (width, 0, 0), a, rgba, to=b)
-        for a, b in zip(points[:-1], points[1:])
+        for a, b in pairwise(points)
     ]
 
 

@@ -27,22 +27,6 @@ def pose(q):
     return np.r_[T[:3, 3], mat_to_quat(T[:3, :3])]
 
 
-def rollout(env, seed, steps=5, actions_seed=1):
-    rng = np.random.default_rng(actions_seed)
-    obs, info = env.reset(seed=seed)
-    out = [obs]
-    for _ in range(steps):
-        obs, reward, _terminated, _truncated, info = env.step(rng.uniform(-1, 1, env.action_space.shape))
-        out += [obs, np.array([reward]), info["ticks"]["qpos"]]
-    return out
-
-
-def assert_same(a, b):
-    assert len(a) == len(b)
-    for x, y in zip(a, b):
-        np.testing.assert_array_equal(x, y)
-
-
 @pytest.mark.parametrize("env_id", ENVS)
 @pytest.mark.parametrize("controller", CONTROLLERS)
 def test_passes_gymnasium_and_sb3_checkers(make_env, env_id, controller):
@@ -77,7 +61,7 @@ def test_info_and_ticks_follow_the_contract(make_env, env_id):
 
 
 @pytest.mark.parametrize("env_id", ENVS)
-def test_same_seed_gives_identical_rollouts_and_pickling_keeps_that(make_env, env_id):
+def test_same_seed_gives_identical_rollouts_and_pickling_keeps_that(make_env, env_id, rollout, assert_same):
     env = make_env(env_id)
     first = rollout(env, seed=7)
     assert_same(first, rollout(env, seed=7))
@@ -231,7 +215,7 @@ def test_bad_constructor_arguments_name_the_parameter(env_id, kwargs, match):
      (POSITION, {"ee0": START, "branch": ("right", "up", "noflip")}, "joint limits"),
      (POSE, {"ee0": START}, "ee0"), (POSE, {"qd0": [np.nan] * 6}, "qd0")],
 )
-def test_bad_reset_options_raise_and_leave_the_env_usable(make_env, env_id, options, match):
+def test_bad_reset_options_raise_and_leave_the_env_usable(make_env, env_id, options, match, rollout, assert_same):
     env, fresh = make_env(env_id), make_env(env_id)
     expected = rollout(fresh, seed=5)
     env.reset(seed=5)

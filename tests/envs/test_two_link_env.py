@@ -8,30 +8,13 @@ import pytest
 from gymnasium.utils.env_checker import check_env
 from stable_baselines3.common.env_checker import check_env as sb3_check_env
 
-from drrac_gym.envs.two_link import TwoLinkEnv
-
 from drrac_gym.envs.arm_env import CONTROLLERS
+from drrac_gym.envs.two_link import TwoLinkEnv
 
 ENV_ID = "drrac_gym/TwoLink-v0"
 STEP_INFO = {"ee", "goal", "target", "sigma", "rho", "distance", "optimal_distance",
              "numerical_failure", "action_clipped", "ticks"}
 TICK_KEYS = {"time", "ee", "qpos", "qvel", "sigma_min", "degenerate_speed", "torque"}
-
-
-def rollout(env, seed, steps=8, actions_seed=1):
-    rng = np.random.default_rng(actions_seed)
-    obs, info = env.reset(seed=seed)
-    out = [obs]
-    for _ in range(steps):
-        obs, reward, terminated, truncated, info = env.step(rng.uniform(-1, 1, 2))
-        out += [obs, np.array([reward]), info["ticks"]["qpos"]]
-    return out
-
-
-def assert_same(a, b):
-    assert len(a) == len(b)
-    for x, y in zip(a, b):
-        np.testing.assert_array_equal(x, y)
 
 
 @pytest.mark.parametrize("controller", CONTROLLERS)
@@ -61,7 +44,7 @@ def test_info_keys_and_types_follow_the_contract(make_env):
     assert info["reward_distance"] == pytest.approx(-(info["distance"] - info["optimal_distance"]))
 
 
-def test_same_seed_gives_identical_rollouts_and_pickling_keeps_that(make_env):
+def test_same_seed_gives_identical_rollouts_and_pickling_keeps_that(make_env, rollout, assert_same):
     env = make_env()
     first = rollout(env, seed=7)
     assert_same(first, rollout(env, seed=7))
@@ -173,7 +156,7 @@ def test_bad_constructor_arguments_name_the_parameter(kwargs, error, match):
     [([np.nan, 0.0], "finite"), ([np.inf, 0.0], "finite"), ([0.1, 0.2, 0.3], "shape"),
      (["a", "b"], "numeric"), (0.5, "shape")],
 )
-def test_bad_actions_raise_and_leave_the_env_usable(make_env, action, match):
+def test_bad_actions_raise_and_leave_the_env_usable(make_env, action, match, rollout, assert_same):
     env, fresh = make_env(), make_env()
     expected = rollout(fresh, seed=5)
     env.reset(seed=5)
@@ -189,7 +172,7 @@ def test_bad_actions_raise_and_leave_the_env_usable(make_env, action, match):
      ({"target": [0.0, 0.5]}, "unknown"), ({"q0": [0.0, 1.0], "ee0": [0.0, 0.5]}, "exclusive"),
      ({"ee0": [0.0, 0.5], "branch": 2}, "elbow")],
 )
-def test_bad_reset_options_raise_and_leave_the_env_usable(make_env, options, match):
+def test_bad_reset_options_raise_and_leave_the_env_usable(make_env, options, match, rollout, assert_same):
     env, fresh = make_env(), make_env()
     expected = rollout(fresh, seed=5)
     env.reset(seed=5)
