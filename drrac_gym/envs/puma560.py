@@ -118,6 +118,15 @@ class _Puma560Env(ResolvedAccelerationArmEnv):
     def _load_model(cls) -> mujoco.MjModel:
         return load_puma560_model()
 
+    def _scene_markers(self) -> list:
+        """Adds the unreachable cylinder of radius d3 about joint 1 (translucent) to the base
+        markers."""
+        from drrac_gym.envs import rendering as r
+
+        cylinder = r.Marker(mujoco.mjtGeom.mjGEOM_CYLINDER, (kin.D3, 0.9, 0.0), self._base,
+                            r.BOUNDARY_RGBA)
+        return [*super()._scene_markers(), cylinder]
+
     def _start_sigma(self, q: np.ndarray) -> float:
         raise NotImplementedError
 

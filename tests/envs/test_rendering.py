@@ -40,3 +40,13 @@ def test_no_renderer_without_render_mode_and_close_is_idempotent(make_env):
     rendering.close()
     assert rendering.render().shape == (480, 480, 3)
     rendering.close()
+
+
+@pytest.mark.parametrize("env_id", ["drrac_gym/Puma560Position-v0", "drrac_gym/Puma560Pose-v0"])
+def test_puma_frames_render_headless(make_env, env_id):
+    env = make_env(env_id, render_mode="rgb_array", width=320, height=240)
+    env.reset(seed=0)
+    first = env.render()
+    assert first.shape == (240, 320, 3) and len(np.unique(first.reshape(-1, 3), axis=0)) > 10
+    env.step(env.action_space.sample())
+    assert np.abs(env.render().astype(int) - first.astype(int)).sum() > 0
