@@ -455,7 +455,7 @@ class ResolvedAccelerationArmEnv(gym.Env, EzPickle):
                     self.hold_kp * (self._q_hold[self._held] - d.qpos[self._held])
                     - self.hold_kd * d.qvel[self._held]
                 )
-            qd_driven = d.qvel[self._driven]
+            qd_driven = d.qvel if self._all_driven else d.qvel[self._driven]
             speeds = np.abs(result.Vt[:mdim] @ qd_driven)
             ticks["time"][k] = d.time
             ticks["ee"][k] = x[:p]
