@@ -15,7 +15,7 @@ from __future__ import annotations
 
 import os
 from collections import deque
-from collections.abc import Callable
+from collections.abc import Callable, Sequence
 from typing import Any, ClassVar
 
 import gymnasium as gym
@@ -41,6 +41,9 @@ TORQUE_HOLDS = ("physics", "control")
 ACTION_MODES = ("absolute", "goal_offset", "delta")
 RENDER_MODES = ("human", "rgb_array")
 RESET_OPTIONS = ("q0", "qd0", "ee0", "branch", "goal")
+OBS_MODES = ("flat", "dict")
+#: The reward terms of ``info`` that do not depend on the goal (:meth:`compute_reward` reads them).
+GOAL_FREE_REWARD_TERMS = ("reward_degenerate_speed", "reward_target_jump")
 
 #: Env steps of end-effector trail drawn when rendering.
 TRAIL_LENGTH = 40
@@ -111,6 +114,7 @@ class ResolvedAccelerationArmEnv(gym.Env, EzPickle):
         unreachable_fraction: float = 0.5,
         degenerate_speed_penalty: float = 0.01,
         target_jump_penalty: float = 0.05,
+        obs_mode: str = "flat",
         render_mode: str | None = None,
         width: int = 480,
         height: int = 480,
@@ -122,7 +126,8 @@ class ResolvedAccelerationArmEnv(gym.Env, EzPickle):
             ticks_per_step=ticks_per_step, torque_hold=torque_hold, action_mode=action_mode,
             action_scale=action_scale, unreachable_fraction=unreachable_fraction,
             degenerate_speed_penalty=degenerate_speed_penalty,
-            target_jump_penalty=target_jump_penalty, render_mode=render_mode, width=width,
+            target_jump_penalty=target_jump_penalty, obs_mode=obs_mode, render_mode=render_mode,
+            width=width,
             height=height, camera=camera,
         )
         self.controller_name = check.choice("controller", controller, CONTROLLERS)
@@ -157,6 +162,9 @@ class ResolvedAccelerationArmEnv(gym.Env, EzPickle):
         self.target_jump_penalty = check.positive(
             "target_jump_penalty", target_jump_penalty, allow_zero=True
         )
+        self.obs_mode = check.choice("obs_mode", obs_mode, OBS_MODES)
+        if self.obs_mode == "dict":
+            self.compute_reward = self.goal_reward
         if render_mode is not None:
             check.choice("render_mode", render_mode, RENDER_MODES)
         self.render_mode = render_mode
@@ -200,6 +208,13 @@ class ResolvedAccelerationArmEnv(gym.Env, EzPickle):
         )
         obs_size = 3 * n + 3 * self.position_dim + self.extra_obs_dim + 1
         self.observation_space = spaces.Box(-np.inf, np.inf, shape=(obs_size,), dtype=np.float32)
+        if self.obs_mode == "dict":
+            goal_box = spaces.Box(-np.inf, np.inf, shape=(self._target_size,), dtype=np.float64)
+            self.observation_space = spaces.Dict({
+                "observation": spaces.Box(-np.inf, np.inf, shape=(3 * n + 1,), dtype=np.float32),
+                "achieved_goal": goal_box,
+                "desired_goal": goal_box,
+            })
 
         self.goal = np.zeros(self._target_size)
         self.target = np.zeros(self._target_size)
@@ -257,7 +272,7 @@ class ResolvedAccelerationArmEnv(gym.Env, EzPickle):
     # ------------------------------------------------------------------ Gymnasium API
     def reset(
         self, *, seed: int | None = None, options: dict[str, Any] | None = None
-    ) -> tuple[np.ndarray, dict[str, Any]]:
+    ) -> tuple[np.ndarray | dict[str, np.ndarray], dict[str, Any]]:
         q0, qd0, goal = self._parse_reset_options(options)
         super().reset(seed=seed)
         if q0 is None:
@@ -280,7 +295,9 @@ class ResolvedAccelerationArmEnv(gym.Env, EzPickle):
         self._trail.clear()
         return obs, info
 
-    def step(self, action: Any) -> tuple[np.ndarray, float, bool, bool, dict[str, Any]]:
+    def step(
+        self, action: Any
+    ) -> tuple[np.ndarray | dict[str, np.ndarray], float, bool, bool, dict[str, Any]]:
         action, clipped = self._parse_action(action)
         previous_target = self.target
         self.target = self._target_from_action(action)
@@ -307,6 +324,39 @@ class ResolvedAccelerationArmEnv(gym.Env, EzPickle):
             if self.render_mode == "human":
                 self.render()
         return obs, reward, False, failed, info
+
+    def goal_reward(
+        self, achieved_goal: Any, desired_goal: Any, info: dict[str, Any] | Sequence[dict[str, Any]]
+    ) -> float | np.ndarray:
+        """The step reward had the goal been ``desired_goal``; with ``obs_mode="dict"`` it is also
+        the env's ``compute_reward`` (the goal-env interface of HER relabelling; flat envs have no
+        ``compute_reward``, so that checkers do not take them for goal envs).
+
+        ``achieved_goal`` and ``desired_goal`` are (target_dim,) or (batch, target_dim), as in the
+        ``"dict"`` observation; ``info`` is that step's info, or a sequence of ``batch`` infos. Only
+        ``reward_distance`` depends on the goal: −(‖achieved − desired‖ − distance of desired to
+        the reachable set), positions only; the other terms (:data:`GOAL_FREE_REWARD_TERMS`) are
+        read from ``info``. Returns a float for one goal, else an array (batch,), equal to the
+        env's reward bit for bit for the goal the step ran with.
+        """
+        size, p = self._target_size, self.position_dim
+        achieved = np.asarray(achieved_goal, dtype=float)
+        desired = np.asarray(desired_goal, dtype=float)
+        single = achieved.ndim == 1
+        achieved, desired = achieved.reshape(-1, size), desired.reshape(-1, size)
+        infos = [info] if isinstance(info, dict) else list(info)
+        if not (len(achieved) == len(desired) == len(infos)):
+            raise ValueError(
+                f"compute_reward needs one info per goal: got {len(achieved)} achieved, "
+                f"{len(desired)} desired goals and {len(infos)} infos"
+            )
+        rewards = np.empty(len(achieved))
+        for k, (a, g, step_info) in enumerate(zip(achieved, desired, infos)):
+            distance = float(np.linalg.norm(a[:p] - g[:p]))
+            rewards[k] = -(distance - self.workspace.distance(g[:p]))
+            for term in GOAL_FREE_REWARD_TERMS:
+                rewards[k] += step_info[term]
+        return float(rewards[0]) if single else rewards
 
     def render(self) -> np.ndarray | None:
         if self.render_mode is None:
@@ -494,7 +544,9 @@ class ResolvedAccelerationArmEnv(gym.Env, EzPickle):
             ticks = {key: value[:k] for key, value in ticks.items()}
         return ticks, failed
 
-    def _observe(self, numerical_failure: bool) -> tuple[np.ndarray, dict[str, Any]]:
+    def _observe(
+        self, numerical_failure: bool
+    ) -> tuple[np.ndarray | dict[str, np.ndarray], dict[str, Any]]:
         d = self.data
         x, jac, _, _ = self._task_state()
         sigma = np.linalg.svd(jac, compute_uv=False)
@@ -502,10 +554,20 @@ class ResolvedAccelerationArmEnv(gym.Env, EzPickle):
         ee = x[:p]
         goal_pos = self.goal[:p]
         extra_obs, extra_info = self._observe_extra(x)
-        obs = np.concatenate(
-            [np.cos(d.qpos), np.sin(d.qpos), d.qvel, ee, goal_pos, goal_pos - ee, *extra_obs,
-             sigma[-1:]]
-        ).astype(np.float32)
+        obs: np.ndarray | dict[str, np.ndarray]
+        if self.obs_mode == "flat":
+            obs = np.concatenate(
+                [np.cos(d.qpos), np.sin(d.qpos), d.qvel, ee, goal_pos, goal_pos - ee, *extra_obs,
+                 sigma[-1:]]
+            ).astype(np.float32)
+        else:
+            obs = {
+                "observation": np.concatenate(
+                    [np.cos(d.qpos), np.sin(d.qpos), d.qvel, sigma[-1:]]
+                ).astype(np.float32),
+                "achieved_goal": x[: self._target_size].copy(),
+                "desired_goal": self.goal.copy(),
+            }
         info = {
             "ee": ee.copy(),
             "goal": self.goal.copy(),

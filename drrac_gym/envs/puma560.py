@@ -207,6 +207,12 @@ class Puma560PositionEnv(_Puma560Env):
     | 24–26 | goal − wrist centre | m |
     | 27 | σ_min of the wrist-centre Jacobian (joints 1–3) | m/rad |
 
+    With ``obs_mode="dict"`` (for goal relabelling, e.g. SB3's ``HerReplayBuffer``) the
+    observation is ``Dict(observation=Box((19,), float32): cos q, sin q, q̇, σ_min;
+    achieved_goal=Box((3,), float64): wrist centre x, y, z; desired_goal=Box((3,), float64):
+    goal)``, and ``env.unwrapped.compute_reward(achieved_goal, desired_goal, info)`` gives the
+    reward for any goals, one or a batch (see :meth:`goal_reward`).
+
     ## Rewards
     As the two-link env: ``reward = reward_distance + reward_degenerate_speed +
     reward_target_jump`` with ``reward_distance = −(‖x − goal‖ − optimal_distance)``,
@@ -249,6 +255,7 @@ class Puma560PositionEnv(_Puma560Env):
     | `unreachable_fraction` | `0.5` | share of sampled goals out of reach |
     | `degenerate_speed_penalty` | `0.01` | weight of the degenerate joint speed term |
     | `target_jump_penalty` | `0.05` | weight of the target jump term |
+    | `obs_mode` | `"flat"` | `"flat"`: the Box above; `"dict"`: the goal-env Dict (see Observation Space), with `compute_reward` |
     | `render_mode` | `None` | `"rgb_array"`, `"human"` or None |
     | `width`, `height` | `480` | frame size (pixels) |
     | `camera` | `None` | camera name or id (None: MuJoCo's free camera) |
@@ -309,6 +316,13 @@ class Puma560PoseEnv(_Puma560Env):
     | 35–37 | orientation error e_o = f(θ) u (the chosen form) | – |
     | 38 | σ_min of the 6 × 6 task Jacobian | – |
 
+    With ``obs_mode="dict"`` (for goal relabelling, e.g. SB3's ``HerReplayBuffer``) the
+    observation is ``Dict(observation=Box((19,), float32): cos q, sin q, q̇, σ_min;
+    achieved_goal=Box((7,), float64): wrist centre and flange quaternion [x, y, z, qw, qx, qy,
+    qz]; desired_goal=Box((7,), float64): goal, same layout)``, and
+    ``env.unwrapped.compute_reward(achieved_goal, desired_goal, info)`` gives the reward for any
+    goals, one or a batch (see :meth:`goal_reward`; only the position enters it).
+
     ## Rewards
     As :class:`Puma560PositionEnv` (``reward_distance`` uses the position distance only).
     ``info`` adds ``ee_quat`` (flange quaternion) and ``orientation_error`` (angle θ to the goal
@@ -343,6 +357,7 @@ class Puma560PoseEnv(_Puma560Env):
     | `unreachable_fraction` | `0.5` | share of sampled goal positions out of reach |
     | `degenerate_speed_penalty` | `0.01` | weight of the degenerate joint speed term |
     | `target_jump_penalty` | `0.05` | weight of the target (position) jump term |
+    | `obs_mode` | `"flat"` | `"flat"`: the Box above; `"dict"`: the goal-env Dict (see Observation Space), with `compute_reward` |
     | `render_mode` | `None` | `"rgb_array"`, `"human"` or None |
     | `width`, `height` | `480` | frame size (pixels) |
     | `camera` | `None` | camera name or id |

@@ -50,6 +50,12 @@ class TwoLinkEnv(ResolvedAccelerationArmEnv):
     | 10–11 | goal − tip | m |
     | 12 | σ_min of the tip Jacobian | m/rad |
 
+    With ``obs_mode="dict"`` (for goal relabelling, e.g. SB3's ``HerReplayBuffer``) the
+    observation is ``Dict(observation=Box((7,), float32): cos q, sin q, q̇, σ_min;
+    achieved_goal=Box((2,), float64): tip x, y; desired_goal=Box((2,), float64):
+    goal)``, and ``env.unwrapped.compute_reward(achieved_goal, desired_goal, info)`` gives the
+    reward for any goals, one or a batch (see :meth:`goal_reward`).
+
     ## Rewards
     ``reward = reward_distance + reward_degenerate_speed + reward_target_jump`` with
     ``reward_distance = −(‖tip − goal‖ − optimal_distance)`` (0 is the best possible, also for an
@@ -86,6 +92,7 @@ class TwoLinkEnv(ResolvedAccelerationArmEnv):
     | `unreachable_fraction` | `0.5` | share of sampled goals out of reach |
     | `degenerate_speed_penalty` | `0.01` | weight of the degenerate joint speed term |
     | `target_jump_penalty` | `0.05` | weight of the target jump term |
+    | `obs_mode` | `"flat"` | `"flat"`: the Box above; `"dict"`: the goal-env Dict (see Observation Space), with `compute_reward` |
     | `render_mode` | `None` | `"rgb_array"`, `"human"` or None |
     | `width`, `height` | `480` | frame size (pixels) |
     | `camera` | `"top"` | camera name or id |
