@@ -78,7 +78,7 @@ def test_compute_reward_equals_the_step_reward_for_any_goal(make_env, env_id, co
 
 def test_compute_reward_needs_one_info_per_goal(make_env):
     env = make_env(obs_mode="dict").unwrapped
-    obs, _ = env.reset(seed=0)
+    env.reset(seed=0)
     _, _, _, _, info = env.step(env.action_space.sample())
     with pytest.raises(ValueError, match="one info per goal"):
         env.compute_reward(np.zeros((3, 2)), np.zeros((3, 2)), [info, info])
