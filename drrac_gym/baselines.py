@@ -172,8 +172,9 @@ class ProjectedGoalPolicy(ScriptedPolicy):
 
 
 class DetourPolicy(ProjectedGoalPolicy):
-    """As :class:`ProjectedGoalPolicy`, routing round an unreachable region that lies across the
-    straight path from the end-effector to the (projected) goal through a boundary waypoint."""
+    """As :class:`ProjectedGoalPolicy` (the same ``margin``, m), routing round an unreachable
+    region that lies across the straight path from the end-effector to the (projected) goal
+    through a boundary waypoint."""
 
     name = "detour"
 

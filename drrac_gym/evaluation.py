@@ -24,7 +24,6 @@ from __future__ import annotations
 
 import ast
 import csv
-import inspect
 import json
 import math
 import multiprocessing as mp
@@ -77,7 +76,23 @@ class EvaluationError(ValueError):
 
 @dataclass(frozen=True)
 class EvalConfig:
-    """What :func:`evaluate` runs. ``policies`` are baseline names or paths to SB3 ``.zip``."""
+    """What :func:`evaluate` runs (the ``drrac-gym evaluate`` options).
+
+    ## Arguments
+    | Parameter | Default | Description |
+    |-----------|---------|-------------|
+    | `env_id` | `"drrac_gym/TwoLink-v0"` | registered env id (`--env`) |
+    | `controllers` | `("darac", "drrac")` | controllers compared (`--controller`) |
+    | `policies` | `("goal", "projected", "detour")` | baseline names or paths to SB3 `.zip` files (`--policy`) |
+    | `episodes` | `10` | paired episodes per controller × policy |
+    | `seed` | `0` | episode i starts from `reset(seed=seed + i)` |
+    | `workers` | `1` | processes; the results do not depend on it |
+    | `env_kwargs` | `{}` | constructor keyword arguments of the env (`--env-kwargs`) |
+    | `max_episode_steps` | `None` | step limit (None: the registered one) |
+    | `algo` | `None` | SB3 algorithm of the `.zip` policies (None: read from the file) |
+    | `margin` | `None` | margin (m) of the projected and detour baselines (None: their default) |
+    | `reference` | `None` | reference policy of the paired differences (None: the first) |
+    """
 
     env_id: str = "drrac_gym/TwoLink-v0"
     controllers: tuple[str, ...] = ("darac", "drrac")
@@ -89,7 +104,7 @@ class EvalConfig:
     max_episode_steps: int | None = None
     algo: str | None = None
     margin: float | None = None
-    reference: str | None = None  # reference policy of the paired differences (default: first)
+    reference: str | None = None
 
     @property
     def reference_policy(self) -> str:
@@ -149,15 +164,17 @@ def _allowed_envs() -> list[str]:
 
 
 def _env_parameters(env_id: str) -> list[str]:
+    """The constructor keyword arguments of an env id (also those a subclass passes on to its
+    base through ``**kwargs``)."""
     import gymnasium as gym
 
-    spec = gym.spec(env_id)
-    entry = spec.entry_point
+    from drrac_gym.envs.validation import keyword_arguments
+
+    entry = gym.spec(env_id).entry_point
     if isinstance(entry, str):
         module, _, attr = entry.partition(":")
         entry = getattr(__import__(module, fromlist=[attr]), attr)
-    params = inspect.signature(entry).parameters
-    return [n for n, p in params.items() if p.kind in (p.KEYWORD_ONLY, p.POSITIONAL_OR_KEYWORD)]
+    return keyword_arguments(entry)
 
 
 def validate_config(config: EvalConfig) -> None:

@@ -49,6 +49,21 @@ GOAL_FREE_REWARD_TERMS = ("reward_degenerate_speed", "reward_target_jump")
 TRAIL_LENGTH = 40
 #: Joint speed (rad/s) beyond which the simulation counts as numerically failed.
 FAILURE_JOINT_SPEED = 1.0e3
+#: Largest goal coordinate (m) a reset option may give: far beyond every arm here, and small
+#: enough for exact float32 observations to a micrometre.
+GOAL_LIMIT = 100.0
+#: MuJoCo's warnings (``mjtWarning``, lower case without the prefix), as ``info["mujoco_warnings"]``
+#: reports them.
+MUJOCO_WARNINGS = tuple(
+    name.removeprefix("mjWARN_").lower()
+    for name in mujoco.mjtWarning.__members__ if name != "mjNWARNING"
+)
+#: The warnings by which MuJoCo reports an unstable simulation (non-finite or huge qpos, qvel,
+#: qacc, ctrl); any of them in a step is a numerical failure.
+INSTABILITY_WARNINGS = np.array([int(w) for w in (
+    mujoco.mjtWarning.mjWARN_BADQPOS, mujoco.mjtWarning.mjWARN_BADQVEL,
+    mujoco.mjtWarning.mjWARN_BADQACC, mujoco.mjtWarning.mjWARN_BADCTRL,
+)])
 
 
 class ResolvedAccelerationArmEnv(gym.Env, EzPickle):
@@ -119,7 +134,9 @@ class ResolvedAccelerationArmEnv(gym.Env, EzPickle):
         width: int = 480,
         height: int = 480,
         camera: str | int | None = None,
+        **unknown: Any,
     ) -> None:
+        check.no_unknown_kwargs(type(self), unknown)
         EzPickle.__init__(
             self, controller=controller, damping=damping, kp=kp, kd=kd, max_speed=max_speed,
             control_period=control_period, physics_timestep=physics_timestep,
@@ -174,7 +191,13 @@ class ResolvedAccelerationArmEnv(gym.Env, EzPickle):
 
         self.model = self._load_model()
         self.model.opt.timestep = self.physics_timestep
+        # On an unstable state MuJoCo would reset the data to the model's qpos0 and go on; the env
+        # detects the warning and restores the step's start instead.
+        self.model.opt.disableflags |= int(mujoco.mjtDisableBit.mjDSBL_AUTORESET)
+        self._state_spec = int(mujoco.mjtState.mjSTATE_INTEGRATION)
+        self._saved_state = np.empty(mujoco.mj_stateSize(self.model, self._state_spec))
         self.data = mujoco.MjData(self.model)
+        self._reset_data()
         self.dt = self.control_period * self.ticks_per_step
         self.metadata = {**self.metadata, "render_fps": round(1.0 / self.dt)}
         self.law = ResolvedAccelerationController(
@@ -201,7 +224,6 @@ class ResolvedAccelerationArmEnv(gym.Env, EzPickle):
         self._limit_type = int(mujoco.mjtConstraint.mjCNSTR_LIMIT_JOINT)
         self._box_center = 0.5 * (self.target_high + self.target_low)
         self._box_half = 0.5 * (self.target_high - self.target_low)
-        self._badqacc = int(mujoco.mjtWarning.mjWARN_BADQACC)
 
         self.action_space = spaces.Box(
             -1.0, 1.0, shape=(self.action_dim or self._p_box,), dtype=np.float32
@@ -279,7 +301,7 @@ class ResolvedAccelerationArmEnv(gym.Env, EzPickle):
             q0 = self._sample_start()
         if goal is None:
             goal = self._sample_goal()
-        mujoco.mj_resetData(self.model, self.data)
+        self._reset_data()
         self.data.qpos[:] = q0
         self.data.qvel[:] = qd0
         self._q_hold[:] = q0
@@ -405,11 +427,18 @@ class ResolvedAccelerationArmEnv(gym.Env, EzPickle):
         return np.clip(action, -1.0, 1.0).astype(np.float32)
 
     # ------------------------------------------------------------------ internals
+    def _reset_data(self) -> None:
+        """``mj_resetData``, then MuJoCo's warning counters at 1: MuJoCo prints (and appends to
+        MUJOCO_LOG.TXT) a warning only while its counter is 0, so the env stays silent, and
+        ``info["mujoco_warnings"]`` reports counter − 1."""
+        mujoco.mj_resetData(self.model, self.data)
+        self.data.warning.number[:] = 1
+
     def _parse_reset_options(self, options: dict[str, Any] | None):
         options = {} if options is None else options
         if not isinstance(options, dict):
             raise ValueError(f"options must be a dict, got {type(options).__name__}")  # noqa: TRY004 (reset options raise ValueError)
-        unknown = sorted(set(map(str, options)) - set(RESET_OPTIONS))
+        unknown = sorted(repr(key) for key in options if key not in RESET_OPTIONS)
         if unknown:
             raise ValueError(
                 f"unknown reset option(s) {unknown}; allowed: {', '.join(RESET_OPTIONS)}"
@@ -420,6 +449,14 @@ class ResolvedAccelerationArmEnv(gym.Env, EzPickle):
         q0 = None
         if "q0" in options:
             q0 = check.finite_vector("q0", options["q0"], n)
+            limited = self.model.jnt_limited[:n].astype(bool)
+            low, high = self.model.jnt_range[:n].T
+            outside = limited & ((q0 < low) | (q0 > high))
+            if outside.any():
+                raise ValueError(
+                    f"q0 {q0.tolist()} is outside the joint limits {self.model.jnt_range[:n].tolist()}"
+                    f" rad at joint(s) {(np.flatnonzero(outside) + 1).tolist()}"
+                )
         elif "ee0" in options:
             ee0 = self._check_target("ee0", options["ee0"])
             try:
@@ -429,18 +466,22 @@ class ResolvedAccelerationArmEnv(gym.Env, EzPickle):
         elif "branch" in options:
             raise ValueError("reset option branch only applies together with ee0")
         qd0 = check.finite_vector("qd0", options.get("qd0", np.zeros(n)), n)
-        goal = self._check_target("goal", options["goal"]) if "goal" in options else None
+        if not qd0 @ qd0 < FAILURE_JOINT_SPEED**2:
+            raise ValueError(
+                f"qd0 must have a norm below the failure speed {FAILURE_JOINT_SPEED:g} rad/s, got "
+                f"{qd0.tolist()}"
+            )
+        goal = None
+        if "goal" in options:
+            goal = self._check_target("goal", options["goal"])
+            if np.any(np.abs(goal[: self.position_dim]) > GOAL_LIMIT):
+                raise ValueError(
+                    f"goal position must be within ±{GOAL_LIMIT:g} m per axis, got {goal.tolist()}"
+                )
         return q0, qd0, goal
 
     def _parse_action(self, action: Any) -> tuple[np.ndarray, bool]:
-        try:
-            a = np.asarray(action, dtype=float)
-        except (TypeError, ValueError):
-            raise ValueError(f"action must be numeric with shape {self.action_space.shape}") from None
-        if a.shape != self.action_space.shape:
-            raise ValueError(f"action must have shape {self.action_space.shape}, got {a.shape}")
-        if not np.all(np.isfinite(a)):
-            raise ValueError(f"action must be finite, got {a.tolist()}")
+        a = check.finite_vector("action", action, self.action_space.shape[0])
         clipped = bool(np.any(np.abs(a) > 1.0))
         return (np.clip(a, -1.0, 1.0) if clipped else a), clipped
 
@@ -485,8 +526,8 @@ class ResolvedAccelerationArmEnv(gym.Env, EzPickle):
             ticks["ee_quat"] = np.empty((T, 4))
         p = self.position_dim
         limit_type, limit_flags, jnt_dof = self._limit_type, ticks["joint_limit"], m.jnt_dofadr
-        saved = (d.time, d.qpos.copy(), d.qvel.copy())
-        bad0 = d.warning[self._badqacc].number
+        mujoco.mj_getState(m, d, self._saved_state, self._state_spec)
+        bad0 = d.warning.number[INSTABILITY_WARNINGS].sum()
         qdd, tau = self._qdd, self._tau
         physics = self.torque_hold == "physics"
         failed = False
@@ -505,6 +546,12 @@ class ResolvedAccelerationArmEnv(gym.Env, EzPickle):
                     self.hold_kp * (self._q_hold[self._held] - d.qpos[self._held])
                     - self.hold_kd * d.qvel[self._held]
                 )
+            # A tick that would end above the failure speed (exactly so under the ideal computed
+            # torque) fails before MuJoCo integrates it and warns about a huge qacc or ctrl.
+            qd_end = d.qvel + self.control_period * qdd
+            if not qd_end @ qd_end < FAILURE_JOINT_SPEED**2:
+                failed = True
+                break
             qd_driven = d.qvel if self._all_driven else d.qvel[self._driven]
             speeds = np.abs(result.Vt[:mdim] @ qd_driven)
             ticks["time"][k] = d.time
@@ -534,11 +581,12 @@ class ResolvedAccelerationArmEnv(gym.Env, EzPickle):
                 mujoco.mj_step2(m, d)
                 mujoco.mj_step1(m, d)
             qv = d.qvel @ d.qvel
-            if not qv < FAILURE_JOINT_SPEED**2 or d.warning[self._badqacc].number != bad0:
+            warned = d.warning.number[INSTABILITY_WARNINGS].sum() != bad0
+            if not qv < FAILURE_JOINT_SPEED**2 or warned:
                 failed = True
                 break
         if failed:
-            d.time, d.qpos[:], d.qvel[:] = saved[0], saved[1], saved[2]
+            mujoco.mj_setState(m, d, self._saved_state, self._state_spec)
             d.ctrl[:] = 0.0
             mujoco.mj_forward(m, d)
             ticks = {key: value[:k] for key, value in ticks.items()}
@@ -577,6 +625,7 @@ class ResolvedAccelerationArmEnv(gym.Env, EzPickle):
             "distance": float(np.linalg.norm(ee - goal_pos)),
             "optimal_distance": float(self.optimal_distance),
             "numerical_failure": bool(numerical_failure),
+            "mujoco_warnings": dict(zip(MUJOCO_WARNINGS, (d.warning.number - 1).tolist())),
             **extra_info,
         }
         return obs, info

@@ -3,11 +3,47 @@
 
 from __future__ import annotations
 
+import difflib
+import inspect
 import math
-from collections.abc import Sequence
+from collections.abc import Mapping, Sequence
 from typing import Any
 
 import numpy as np
+
+#: Most physics steps per control tick (``control_period / physics_timestep``).
+MAX_SUBSTEPS = 10_000
+
+
+def keyword_arguments(cls: type) -> list[str]:
+    """The keyword arguments of ``cls(...)``: the named parameters of every ``__init__`` along
+    its MRO (a subclass passing ``**kwargs`` on to its base accepts the base's too)."""
+    names: dict[str, None] = {}
+    for klass in cls.__mro__:
+        init = vars(klass).get("__init__")
+        if init is None or klass is object:
+            continue
+        for name, p in inspect.signature(init).parameters.items():
+            if name != "self" and p.kind in (p.KEYWORD_ONLY, p.POSITIONAL_OR_KEYWORD):
+                names[name] = None
+    return list(names)
+
+
+def no_unknown_kwargs(cls: type, unknown: Mapping[str, Any]) -> None:
+    """``TypeError`` naming each unknown keyword argument of ``cls(...)``, with the closest known
+    name when there is one (a misspelling; case is ignored), and the allowed names."""
+    if not unknown:
+        return
+    allowed = keyword_arguments(cls)
+    by_lower = {name.lower(): name for name in allowed}
+    parts = []
+    for name in unknown:
+        close = difflib.get_close_matches(str(name).lower(), by_lower, n=1)
+        parts.append(f"{name!r}" + (f" (did you mean {by_lower[close[0]]!r}?)" if close else ""))
+    raise TypeError(
+        f"{cls.__name__} got unknown keyword argument(s) {', '.join(parts)}; "
+        f"allowed: {', '.join(sorted(allowed))}"
+    )
 
 
 def choice(name: str, value: Any, allowed: Sequence[str]) -> str:
@@ -27,7 +63,9 @@ def positive(name: str, value: Any, *, allow_zero: bool = False) -> float:
 
 
 def positive_int(name: str, value: Any) -> int:
-    if isinstance(value, bool) or not isinstance(value, (int, np.integer)) or value < 1:
+    if isinstance(value, bool) or not isinstance(value, (int, np.integer)):
+        raise TypeError(f"{name} must be an integer >= 1, got {type(value).__name__} {value!r}")
+    if value < 1:
         raise ValueError(f"{name} must be an integer >= 1, got {value!r}")
     return int(value)
 
@@ -50,11 +88,15 @@ def gains(name: str, value: Any, size: int) -> np.ndarray:
 
 
 def finite_vector(name: str, value: Any, size: int) -> np.ndarray:
-    """A finite float vector of shape (size,)."""
+    """A finite float vector of shape (size,), from integers or floats (not strings, booleans,
+    complex numbers or objects)."""
     try:
-        arr = np.asarray(value, dtype=float)
+        arr = np.asarray(value)
     except (TypeError, ValueError):
-        raise ValueError(f"{name} must be {size} finite numbers, got {value!r}")
+        arr = None
+    if arr is None or arr.dtype.kind not in "iuf":
+        raise ValueError(f"{name} must be numeric: {size} finite numbers, got {value!r}")
+    arr = arr.astype(float)
     if arr.shape != (size,):
         raise ValueError(f"{name} must have shape ({size},), got shape {arr.shape}")
     if not np.all(np.isfinite(arr)):
@@ -63,10 +105,17 @@ def finite_vector(name: str, value: Any, size: int) -> np.ndarray:
 
 
 def sampling_ratio(period_name: str, period: float, step_name: str, step: float) -> int:
-    """How many ``step`` fit in ``period``; ``period`` must be an integer multiple of ``step``."""
-    ratio = round(period / step)
-    if ratio < 1 or abs(ratio * step - period) > 1e-9 * period:
+    """How many ``step`` fit in ``period``: ``period`` must be an integer multiple of ``step``,
+    at most :data:`MAX_SUBSTEPS` times."""
+    ratio = period / step
+    if not ratio <= MAX_SUBSTEPS:
+        raise ValueError(
+            f"{period_name} ({period:g} s) must be at most {MAX_SUBSTEPS} times {step_name} "
+            f"({step:g} s), got {ratio:g} times"
+        )
+    steps = round(ratio)
+    if steps < 1 or abs(steps * step - period) > 1e-9 * period:
         raise ValueError(
             f"{period_name} ({period:g} s) must be an integer multiple of {step_name} ({step:g} s)"
         )
-    return ratio
+    return steps

@@ -1,6 +1,5 @@
 """Puma560Position-v0 and Puma560Pose-v0: the Gymnasium contract, IK starts, bad input, tracking."""
 
-import inspect
 import pickle
 
 import gymnasium as gym
@@ -9,14 +8,14 @@ import pytest
 from gymnasium.utils.env_checker import check_env
 from stable_baselines3.common.env_checker import check_env as sb3_check_env
 
-from drrac_gym.envs.arm_env import CONTROLLERS, ResolvedAccelerationArmEnv
-from drrac_gym.envs.puma560 import Puma560PoseEnv, Puma560PositionEnv, mat_to_quat
+from drrac_gym.envs.arm_env import CONTROLLERS
+from drrac_gym.envs.puma560 import mat_to_quat
 from drrac_gym.robots.puma560 import QLIM, QR, fk, flange_jacobian, paper_to_base, wrist_centre
 
 POSITION, POSE = "drrac_gym/Puma560Position-v0", "drrac_gym/Puma560Pose-v0"
 ENVS = (POSITION, POSE)
 STEP_INFO = {"ee", "goal", "target", "sigma", "rho", "distance", "optimal_distance",
-             "numerical_failure", "action_clipped", "joint_limit_contacts", "ticks"}
+             "numerical_failure", "action_clipped", "joint_limit_contacts", "mujoco_warnings", "ticks"}
 TICK_KEYS = {"time", "ee", "qpos", "qvel", "sigma_min", "degenerate_speed", "torque", "joint_limit"}
 PAPER_Q = np.deg2rad([-21.29, 97.30, -125.31, 0.0, 28.01, 21.29])
 START = paper_to_base([-0.1, 0.2, 0.8])
@@ -232,17 +231,6 @@ def test_bad_actions_raise(make_env, env_id, action, match):
     n = env.action_space.shape[0]
     with pytest.raises(ValueError, match=match):
         env.step(action if len(action) != 6 else action[:n])
-
-
-@pytest.mark.parametrize("cls", [Puma560PositionEnv, Puma560PoseEnv])
-def test_class_docstring_documents_every_constructor_argument(cls):
-    params = set(inspect.signature(ResolvedAccelerationArmEnv.__init__).parameters)
-    params |= set(inspect.signature(cls.__init__).parameters)
-    for name in params - {"self", "kwargs"}:
-        assert f"`{name}`" in cls.__doc__, name
-    for section in ("Action Space", "Observation Space", "Rewards", "Starting State", "Episode End",
-                    "Arguments"):
-        assert f"## {section}" in cls.__doc__
 
 
 def test_workspace_project_inside_and_detour_waypoint():

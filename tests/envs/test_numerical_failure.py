@@ -1,0 +1,64 @@
+"""Numerical failure and MuJoCo's own warnings: reported in info, the episode truncated with a
+finite observation, and nothing printed or written to MUJOCO_LOG.TXT."""
+
+import numpy as np
+import pytest
+
+from drrac_gym.envs.arm_env import MUJOCO_WARNINGS
+from drrac_gym.robots.puma560 import paper_to_base
+
+START = paper_to_base([-0.1, 0.2, 0.8])
+# Undamped RAC driven at a singular boundary: it blows up within a few steps.
+BLOW_UPS = {
+    "drrac_gym/TwoLink-v0": ([0.0, 0.5], [0.0, 1.2]),
+    "drrac_gym/Puma560Position-v0": (START, paper_to_base([-0.05, 0.05, 0.8])),
+}
+
+
+@pytest.fixture
+def silent(tmp_path, monkeypatch, capfd):
+    """Run in an empty directory; on exit, check MuJoCo printed and logged nothing."""
+    monkeypatch.chdir(tmp_path)
+    yield
+    out, err = capfd.readouterr()
+    assert "WARNING" not in out + err
+    assert not (tmp_path / "MUJOCO_LOG.TXT").exists()
+
+
+@pytest.mark.parametrize("env_id", BLOW_UPS)
+@pytest.mark.parametrize("torque_hold", ["physics", "control"])
+def test_rac_blow_up_is_caught_before_mujoco_sees_it(make_env, silent, env_id, torque_hold):
+    env = make_env(env_id, controller="rac", torque_hold=torque_hold, max_episode_steps=None)
+    ee0, goal = BLOW_UPS[env_id]
+    env.reset(seed=0, options={"ee0": ee0, "goal": goal})
+    action = env.unwrapped.action_from_target(goal)
+    for _ in range(40):
+        obs, reward, terminated, truncated, info = env.step(action)
+        if truncated:
+            break
+    assert truncated and info["numerical_failure"] and not terminated
+    assert np.all(np.isfinite(obs)) and np.isfinite(reward)
+    assert all(np.all(np.isfinite(v)) for v in info["ticks"].values())
+    assert np.all(np.linalg.norm(info["ticks"]["qvel"], axis=1) < 1e3)
+    assert set(info["mujoco_warnings"]) == set(MUJOCO_WARNINGS)
+    assert not any(info["mujoco_warnings"].values())
+
+
+def test_mujoco_instability_warnings_are_counted_and_every_one_ends_the_step(make_env, silent):
+    """A joint angle beyond MuJoCo's 1e10 bound makes it warn "bad qpos" at every physics step.
+    Without autoreset (MuJoCo's default would silently move the arm to qpos0 and, from the
+    second time on, leave the counter unchanged) every step is a numerical failure that restores
+    the state."""
+    env = make_env(max_episode_steps=None).unwrapped
+    q0 = np.array([1e11, 0.5])
+    obs0, info = env.reset(seed=0, options={"q0": q0})
+    assert not any(info["mujoco_warnings"].values())
+    counts = []
+    for _ in range(3):
+        obs, _, _, truncated, info = env.step(np.array([0.3, 0.3]))
+        assert truncated and info["numerical_failure"]
+        np.testing.assert_array_equal(env.data.qpos, q0)
+        np.testing.assert_array_equal(obs, obs0)
+        counts.append(info["mujoco_warnings"]["badqpos"])
+    assert 0 < counts[0] < counts[1] < counts[2]
+    assert not any(env.reset(seed=0)[1]["mujoco_warnings"].values())
