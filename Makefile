@@ -6,8 +6,9 @@ PIP := $(PY) -m pip
 # torch is pinned through constraints.txt: torch 2.13.0 is a CPU build on the project's machines;
 # installing it before stable-baselines3 keeps pip from pulling a CUDA build.
 PIP_INSTALL := $(PIP) install --quiet --disable-pip-version-check -c constraints.txt
+# Headless rendering backend (egl, osmesa; glfw needs a display). MuJoCo sets PYOPENGL_PLATFORM
+# to match for egl and osmesa: a different PYOPENGL_PLATFORM in the environment breaks it.
 export MUJOCO_GL ?= osmesa
-export PYOPENGL_PLATFORM ?= osmesa
 
 .PHONY: demo test bench system-deps clean
 

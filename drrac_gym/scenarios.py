@@ -7,6 +7,7 @@ step). These feed ``drrac-gym reproduce``, the notebooks and the claim tests.
 
 from __future__ import annotations
 
+from collections.abc import Iterator
 from dataclasses import dataclass, field
 from typing import Any
 
@@ -75,11 +76,13 @@ TWO_LINK_SINGULAR = Scenario(
 )
 
 
-def run_scenario(
+def scenario_steps(
     scenario: Scenario, controller: str, duration: float | None = None, **env_kwargs: Any
-) -> ScenarioRun:
-    """Run ``scenario`` under ``controller`` for ``duration`` s (default: the scenario's),
-    commanding its target at every tick. Extra ``env_kwargs`` override the scenario's."""
+) -> Iterator[tuple[gym.Env, dict[str, Any]]]:
+    """Step through ``scenario`` under ``controller`` for ``duration`` s (default: the
+    scenario's), commanding its target at every tick: yields ``(env, info)`` after the reset and
+    after every step, and stops early on truncation. Extra ``env_kwargs`` override the
+    scenario's (e.g. ``render_mode``). The env is closed when the generator ends or is closed."""
     kwargs = {**scenario.env_kwargs, **env_kwargs, "controller": controller}
     # (max_episode_steps=None would keep the registered limit: lift it, the duration rules.)
     env = gym.make(scenario.env_id, max_episode_steps=2**62, **kwargs)
@@ -88,17 +91,28 @@ def run_scenario(
         _, info = env.reset(
             seed=0, options={**scenario.reset_options, "goal": np.asarray(scenario.target)}
         )
+        yield env, info
         action = base.action_from_target(np.asarray(scenario.target))
         steps = max(1, round((scenario.duration if duration is None else duration) / base.dt))
-        ticks = []
         for _ in range(steps):
             _, _, terminated, truncated, info = env.step(action)
-            ticks.append(info["ticks"])
+            yield env, info
             if terminated or truncated:
                 break
-        return ScenarioRun(scenario, controller, concatenate_ticks(ticks), info, base.control_period)
     finally:
         env.close()
+
+
+def run_scenario(
+    scenario: Scenario, controller: str, duration: float | None = None, **env_kwargs: Any
+) -> ScenarioRun:
+    """Run ``scenario`` under ``controller`` (see :func:`scenario_steps`) and collect its trace."""
+    ticks = []
+    for env, info in scenario_steps(scenario, controller, duration, **env_kwargs):
+        if "ticks" in info:
+            ticks.append(info["ticks"])
+    return ScenarioRun(scenario, controller, concatenate_ticks(ticks), info,
+                       env.unwrapped.control_period)
 
 
 # ---------------------------------------------------------------------------- PUMA 560 (section 5)

@@ -101,6 +101,8 @@ class ResolvedAccelerationArmEnv(gym.Env, EzPickle):
     default_physics_timestep: ClassVar[float] = 0.001
     default_ticks_per_step: ClassVar[int]
     default_camera: ClassVar[str | None] = None
+    #: Radius of the goal marker (m); the target's is 3/4 of it, the trail's width 1/5.
+    marker_size: ClassVar[float] = 0.035
     #: Default step of the ``"goal_offset"`` and ``"delta"`` modes (m per unit action).
     goal_offset_scale: ClassVar[float] = 0.3
     delta_scale: ClassVar[float] = 0.05
@@ -187,9 +189,11 @@ class ResolvedAccelerationArmEnv(gym.Env, EzPickle):
         self.render_mode = render_mode
         self.width = check.positive_int("width", width)
         self.height = check.positive_int("height", height)
-        self.camera = self.default_camera if camera is None else camera
 
         self.model = self._load_model()
+        camera = self.default_camera if camera is None else camera
+        cameras = [self.model.camera(i).name for i in range(self.model.ncam)]
+        self.camera = -1 if camera is None else check.camera(camera, cameras)
         self.model.opt.timestep = self.physics_timestep
         # On an unstable state MuJoCo would reset the data to the model's qpos0 and go on; the env
         # detects the warning and restores the step's start instead.
@@ -408,10 +412,11 @@ class ResolvedAccelerationArmEnv(gym.Env, EzPickle):
         their workspace boundary."""
         from drrac_gym.envs import rendering as r
 
-        markers = [r.sphere(self._to_world(self.goal), 0.025, r.GOAL_RGBA),
-                   r.sphere(self._to_world(self.target), 0.02, r.TARGET_RGBA)]
+        size = self.marker_size
+        markers = [r.sphere(self._to_world(self.goal), size, r.GOAL_RGBA),
+                   r.sphere(self._to_world(self.target), 0.75 * size, r.TARGET_RGBA)]
         if len(self._trail) > 1:
-            markers += r.polyline(np.array(self._trail), 0.004, r.TRAIL_RGBA)
+            markers += r.polyline(np.array(self._trail), 0.2 * size, r.TRAIL_RGBA)
         return markers
 
     def action_from_target(self, target: Any) -> np.ndarray:

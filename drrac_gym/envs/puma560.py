@@ -105,6 +105,8 @@ class _Puma560Env(ResolvedAccelerationArmEnv):
     default_control_period: ClassVar[float] = 0.003
     default_physics_timestep: ClassVar[float] = 0.001
     default_ticks_per_step: ClassVar[int] = 15
+    default_camera: ClassVar[str] = "three_quarter"
+    marker_size: ClassVar[float] = 0.045
     report_joint_limits: ClassVar[bool] = True
     goal_offset_scale: ClassVar[float] = 0.3
     delta_scale: ClassVar[float] = 0.05
@@ -124,7 +126,7 @@ class _Puma560Env(ResolvedAccelerationArmEnv):
         from drrac_gym.envs import rendering as r
 
         cylinder = r.Marker(mujoco.mjtGeom.mjGEOM_CYLINDER, (kin.D3, 0.9, 0.0), self._base,
-                            r.BOUNDARY_RGBA)
+                            r.CYLINDER_RGBA)
         return [*super()._scene_markers(), cylinder]
 
     def _start_sigma(self, q: np.ndarray) -> float:
@@ -258,7 +260,7 @@ class Puma560PositionEnv(_Puma560Env):
     | `obs_mode` | `"flat"` | `"flat"`: the Box above; `"dict"`: the goal-env Dict (see Observation Space), with `compute_reward` |
     | `render_mode` | `None` | `"rgb_array"`, `"human"` or None |
     | `width`, `height` | `480` | frame size (pixels) |
-    | `camera` | `None` | camera name or id (None: MuJoCo's free camera) |
+    | `camera` | `"three_quarter"` | `"three_quarter"`, `"top"`, a camera id, or -1 (MuJoCo's free camera) |
     """
 
     ee_site: ClassVar[str] = "wrist_centre"
@@ -360,7 +362,7 @@ class Puma560PoseEnv(_Puma560Env):
     | `obs_mode` | `"flat"` | `"flat"`: the Box above; `"dict"`: the goal-env Dict (see Observation Space), with `compute_reward` |
     | `render_mode` | `None` | `"rgb_array"`, `"human"` or None |
     | `width`, `height` | `480` | frame size (pixels) |
-    | `camera` | `None` | camera name or id |
+    | `camera` | `"three_quarter"` | `"three_quarter"`, `"top"`, a camera id, or -1 (MuJoCo's free camera) |
     """
 
     ee_site: ClassVar[str] = "flange"

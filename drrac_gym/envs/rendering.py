@@ -15,8 +15,10 @@ import numpy as np
 
 GOAL_RGBA = (0.1, 0.85, 0.2, 1.0)
 TARGET_RGBA = (0.95, 0.85, 0.1, 1.0)
-BOUNDARY_RGBA = (0.3, 0.3, 0.9, 0.35)
+BOUNDARY_RGBA = (0.3, 0.3, 0.9, 0.6)
 TRAIL_RGBA = (0.9, 0.3, 0.1, 0.6)
+#: Fainter than the two-link circles: the PUMA's cylinder is a solid that hides the arm's base.
+CYLINDER_RGBA = (0.3, 0.3, 0.9, 0.15)
 
 
 @dataclass(frozen=True)
@@ -64,10 +66,16 @@ def _add(scene: mujoco.MjvScene, marker: Marker) -> None:
 
 
 class ArmRenderer:
-    """``rgb_array`` frames through ``mujoco.Renderer``; ``human`` through MuJoCo's passive viewer."""
+    """``rgb_array`` frames through ``mujoco.Renderer``; ``human`` through MuJoCo's passive viewer.
+
+    ``camera`` is a camera name or id of the model, or -1 for MuJoCo's free camera (set up by the
+    XML's ``<statistic>`` and ``<global azimuth elevation>``). The XMLs declare a 1280 × 960
+    offscreen buffer; a larger frame grows the model's buffer before the GL context is made, so
+    any ``width`` × ``height`` works (the GL driver's own limit aside).
+    """
 
     def __init__(self, model: mujoco.MjModel, data: mujoco.MjData, mode: str, width: int,
-                 height: int, camera: str | int | None) -> None:
+                 height: int, camera: str | int) -> None:
         self.model, self.data, self.mode, self.camera = model, data, mode, camera
         self._renderer = None
         self._viewer = None
@@ -79,11 +87,16 @@ class ArmRenderer:
             from mujoco import viewer
 
             self._viewer = viewer.launch_passive(model, data)
+            if camera != -1:  # start on the env's camera; the viewer's Esc frees it
+                with self._viewer.lock():
+                    self._viewer.cam.type = mujoco.mjtCamera.mjCAMERA_FIXED
+                    self._viewer.cam.fixedcamid = (
+                        camera if isinstance(camera, int) else model.camera(camera).id
+                    )
 
     def render(self, markers: list[Marker]) -> np.ndarray | None:
         if self._renderer is not None:
-            camera = -1 if self.camera is None else self.camera
-            self._renderer.update_scene(self.data, camera=camera)
+            self._renderer.update_scene(self.data, camera=self.camera)
             for marker in markers:
                 _add(self._renderer.scene, marker)
             return self._renderer.render()

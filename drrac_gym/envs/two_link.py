@@ -95,7 +95,7 @@ class TwoLinkEnv(ResolvedAccelerationArmEnv):
     | `obs_mode` | `"flat"` | `"flat"`: the Box above; `"dict"`: the goal-env Dict (see Observation Space), with `compute_reward` |
     | `render_mode` | `None` | `"rgb_array"`, `"human"` or None |
     | `width`, `height` | `480` | frame size (pixels) |
-    | `camera` | `"top"` | camera name or id |
+    | `camera` | `"top"` | `"top"`, a camera id, or -1 (MuJoCo's free camera) |
     """
 
     xml_file: ClassVar[str] = "two_link.xml"
@@ -122,7 +122,7 @@ class TwoLinkEnv(ResolvedAccelerationArmEnv):
 
         markers = super()._scene_markers()
         for radius in (self.workspace.r_inner, self.workspace.r_outer):
-            markers += r.circle(self._base, radius, 0.004, r.BOUNDARY_RGBA)
+            markers += r.circle(self._base, radius, 0.006, r.BOUNDARY_RGBA)
         return markers
 
     def _sample_start(self) -> np.ndarray:

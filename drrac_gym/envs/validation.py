@@ -119,3 +119,18 @@ def sampling_ratio(period_name: str, period: float, step_name: str, step: float)
             f"{period_name} ({period:g} s) must be an integer multiple of {step_name} ({step:g} s)"
         )
     return steps
+
+
+def camera(value: Any, names: Sequence[str]) -> str | int:
+    """A camera of the model: one of its ``names``, its id (0 … len(names) − 1), or -1 for
+    MuJoCo's free camera."""
+    allowed = f"one of {', '.join(map(repr, names))}, an id 0..{len(names) - 1}, or -1 (free camera)"
+    if isinstance(value, str):
+        if value not in names:
+            raise ValueError(f"camera must be {allowed}; got {value!r}")
+        return value
+    if isinstance(value, bool) or not isinstance(value, (int, np.integer)) or not (
+        -1 <= value < len(names)
+    ):
+        raise ValueError(f"camera must be {allowed}; got {value!r}")
+    return int(value)

@@ -65,6 +65,16 @@ _VISUALS: dict[int, list[tuple[str, str, tuple[float, ...], str]]] = {
     ],
 }
 
+#: Named cameras: (name, eye, look-at point), world frame (m). The shoulder is at z = 0.672 and
+#: the wrist centre reaches 0.877 m from it; the paper's experiments run at z = 0.8 above it.
+CAMERAS = (
+    ("three_quarter", (1.75, -1.5, 1.95), (0.0, 0.0, 0.95)),
+    ("top", (0.0, 0.0, 3.2), (0.0, 0.0, 0.0)),
+)
+#: MuJoCo's free camera (``camera=-1``, the interactive viewer): it looks at ``center`` from
+#: 1.5 × ``extent`` (m) at this azimuth and elevation (degrees).
+FREE_CAMERA = {"center": (0.0, 0.0, 0.95), "extent": 1.6, "azimuth": 140.0, "elevation": -25.0}
+
 _RGBA = {
     "grey": "0.55 0.55 0.58 1",
     "cream": "0.86 0.84 0.76 1",
@@ -84,6 +94,20 @@ def _f(x: float) -> str:
 
 def _v(xs) -> str:
     return " ".join(_f(x) for x in xs)
+
+
+def _camera_xml(name: str, eye: tuple[float, ...], target: tuple[float, ...]) -> str:
+    """A fixed camera at ``eye`` looking at ``target``, image x axis horizontal (world frame)."""
+    eye_v = np.asarray(eye, float)
+    forward = np.asarray(target, float) - eye_v
+    forward /= np.linalg.norm(forward)
+    right = np.cross(forward, (0.0, 0.0, 1.0))
+    if np.linalg.norm(right) < 1e-9:  # looking straight down: image x along world x
+        right = np.array([1.0, 0.0, 0.0])
+    right /= np.linalg.norm(right)
+    up = np.cross(right, forward)
+    axes = _v(np.round(np.r_[right, up], 6))
+    return f'    <camera name="{name}" pos="{_v(eye)}" xyaxes="{axes}" fovy="45"/>'
 
 
 def _link_xml(i: int, indent: str) -> list[str]:
@@ -154,9 +178,28 @@ def generate_xml() -> str:
         f'  <option timestep="0.001" integrator="Euler" gravity="0 0 {_f(-P.GRAVITY)}">',
         '    <flag contact="disable"/>',
         "  </option>",
+        (
+            f'  <statistic center="{_v(FREE_CAMERA["center"])}"'
+            f' extent="{_f(FREE_CAMERA["extent"])}"/>'
+        ),
         "  <visual>",
-        '    <global offwidth="1280" offheight="960"/>',
+        (
+            f'    <global offwidth="1280" offheight="960" azimuth="{_f(FREE_CAMERA["azimuth"])}"'
+            f' elevation="{_f(FREE_CAMERA["elevation"])}"/>'
+        ),
+        '    <headlight ambient="0.3 0.3 0.3" diffuse="0.55 0.55 0.55"/>',
         "  </visual>",
+        "  <asset>",
+        (
+            '    <texture name="sky" type="skybox" builtin="gradient" rgb1="0.8 0.85 0.9"'
+            ' rgb2="0.4 0.43 0.47" width="32" height="512"/>'
+        ),
+        (
+            '    <texture name="grid" type="2d" builtin="checker" rgb1="0.42 0.44 0.47"'
+            ' rgb2="0.37 0.39 0.42" width="256" height="256"/>'
+        ),
+        '    <material name="floor" texture="grid" texrepeat="8 8"/>',
+        "  </asset>",
         "  <default>",
         '    <default class="visual">',
         '      <geom contype="0" conaffinity="0" group="1" mass="0" density="0"/>',
@@ -164,11 +207,12 @@ def generate_xml() -> str:
         "  </default>",
         "  <worldbody>",
         '    <light name="top" pos="0 0 3" dir="0 0 -1" directional="true"/>',
-        '    <geom name="floor" class="visual" type="plane" size="2 2 0.05" rgba="0.3 0.32 0.35 1"/>',
+        '    <geom name="floor" class="visual" type="plane" size="2 2 0.05" material="floor"/>',
         (
             f'    <geom name="pedestal" class="visual" type="cylinder" size="0.11"'
             f' fromto="0 0 0 0 0 {_f(h - 0.26)}" rgba="0.4 0.4 0.43 1"/>'
         ),
+        *(_camera_xml(*camera) for camera in CAMERAS),
         f'    <body name="base" pos="0 0 {_f(h)}">',
         '      <site name="base_frame" pos="0 0 0" size="0.01" rgba="0.2 0.8 0.2 1"/>',
     ]

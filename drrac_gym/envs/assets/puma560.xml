@@ -17,9 +17,16 @@
   <option timestep="0.001" integrator="Euler" gravity="0 0 -9.81">
     <flag contact="disable"/>
   </option>
+  <statistic center="0 0 0.95" extent="1.6"/>
   <visual>
-    <global offwidth="1280" offheight="960"/>
+    <global offwidth="1280" offheight="960" azimuth="140.0" elevation="-25.0"/>
+    <headlight ambient="0.3 0.3 0.3" diffuse="0.55 0.55 0.55"/>
   </visual>
+  <asset>
+    <texture name="sky" type="skybox" builtin="gradient" rgb1="0.8 0.85 0.9" rgb2="0.4 0.43 0.47" width="32" height="512"/>
+    <texture name="grid" type="2d" builtin="checker" rgb1="0.42 0.44 0.47" rgb2="0.37 0.39 0.42" width="256" height="256"/>
+    <material name="floor" texture="grid" texrepeat="8 8"/>
+  </asset>
   <default>
     <default class="visual">
       <geom contype="0" conaffinity="0" group="1" mass="0" density="0"/>
@@ -27,8 +34,10 @@
   </default>
   <worldbody>
     <light name="top" pos="0 0 3" dir="0 0 -1" directional="true"/>
-    <geom name="floor" class="visual" type="plane" size="2 2 0.05" rgba="0.3 0.32 0.35 1"/>
+    <geom name="floor" class="visual" type="plane" size="2 2 0.05" material="floor"/>
     <geom name="pedestal" class="visual" type="cylinder" size="0.11" fromto="0 0 0 0 0 0.41200000000000003" rgba="0.4 0.4 0.43 1"/>
+    <camera name="three_quarter" pos="1.75 -1.5 1.95" xyaxes="0.650791 0.759257 0 -0.302195 0.259025 0.917379" fovy="45"/>
+    <camera name="top" pos="0 0 3.2" xyaxes="1.0 0 0 0 1.0 0" fovy="45"/>
     <body name="base" pos="0 0 0.672">
       <site name="base_frame" pos="0 0 0" size="0.01" rgba="0.2 0.8 0.2 1"/>
       <body name="link1" pos="0 0 0" quat="0.7071067811865476 0.7071067811865475 0 0">

@@ -8,28 +8,32 @@
   Hinge joints j1, j2 about z, no limits, no friction or damping; motors a1, a2 take joint torque (N m).
   Gravity acts along -z, orthogonal to the plane of motion, so it does no work on the joints.
   Site "ee" is the tip. Euler integration at 0.5 ms, the env's physics_timestep default; no contacts.
+  Rendering: camera "top" (the env's default) looks straight down; <statistic> and <global azimuth
+  elevation> place MuJoCo's free camera (camera=-1, the viewer); the light casts no shadows, so the
+  drawn workspace circles do not double on the floor.
 -->
 <mujoco model="two_link">
   <compiler angle="radian" autolimits="true"/>
   <option timestep="0.0005" integrator="Euler">
     <flag contact="disable"/>
   </option>
+  <statistic center="0 0 0" extent="1.6"/>
   <visual>
-    <global offwidth="1280" offheight="960"/>
-    <headlight ambient="0.4 0.4 0.4" diffuse="0.6 0.6 0.6"/>
+    <global offwidth="1280" offheight="960" azimuth="90" elevation="-60"/>
+    <headlight ambient="0.3 0.3 0.3" diffuse="0.35 0.35 0.35"/>
   </visual>
   <default>
     <geom contype="0" conaffinity="0" density="0"/>
     <joint type="hinge" axis="0 0 1" limited="false" damping="0" frictionloss="0" armature="0"/>
   </default>
   <asset>
-    <texture name="grid" type="2d" builtin="checker" rgb1="0.9 0.9 0.9" rgb2="0.8 0.8 0.8" width="256" height="256"/>
-    <material name="grid" texture="grid" texrepeat="8 8"/>
+    <texture name="grid" type="2d" builtin="checker" rgb1="0.88 0.88 0.86" rgb2="0.8 0.8 0.78" width="256" height="256"/>
+    <material name="grid" texture="grid" texrepeat="8 8" specular="0" shininess="0"/>
     <material name="link" rgba="0.25 0.4 0.7 1"/>
     <material name="joint" rgba="0.2 0.2 0.2 1"/>
   </asset>
   <worldbody>
-    <light pos="0 0 3" dir="0 0 -1" directional="true"/>
+    <light pos="0 0 3" dir="0 0 -1" directional="true" castshadow="false" diffuse="0.5 0.5 0.5" specular="0.1 0.1 0.1"/>
     <geom name="floor" type="plane" size="3 3 0.01" pos="0 0 -0.05" material="grid"/>
     <camera name="top" pos="0 0 3.2" xyaxes="1 0 0 0 1 0" fovy="45"/>
     <geom name="base" type="cylinder" size="0.05 0.03" material="joint"/>
