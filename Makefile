@@ -35,6 +35,7 @@ demo: $(VENV)/.base
 	$(VENV)/bin/drrac-gym reproduce --out out/reproduce
 	$(VENV)/bin/drrac-gym evaluate --env drrac_gym/TwoLink-v0 --controller darac drrac \
 	  --policy goal projected detour --episodes 100 --seed 0 --workers 2 --out out/evaluate
+	@echo; echo "The paper's claims (out/reproduce/claims.txt):"; cat out/reproduce/claims.txt
 
 test: $(VENV)/.dev system-deps
 	$(PY) -m pytest

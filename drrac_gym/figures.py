@@ -10,6 +10,7 @@ matplotlib.use("Agg")
 import matplotlib.pyplot as plt
 import numpy as np
 
+from drrac_gym.robots.puma560 import D3, base_to_paper
 from drrac_gym.scenarios import ScenarioRun
 
 COLORS = {"darac": "tab:red", "drrac": "tab:blue", "rac": "tab:gray", "wampler_leifer": "tab:green"}
@@ -27,11 +28,6 @@ def degenerate_components(run: ScenarioRun) -> tuple[np.ndarray, np.ndarray]:
     return np.einsum("ij,ij->i", v, run.trace["qacc"]), np.einsum("ij,ij->i", v, run.trace["qvel"])
 
 
-def _contact_time(run: ScenarioRun, band: float = 0.02) -> float | None:
-    hit = np.flatnonzero(run.trace["sigma_min"] < band)
-    return float(run.trace["time"][hit[0]]) if hit.size else None
-
-
 def fluctuation_figure(runs: dict[str, ScenarioRun], path: str, title: str) -> str:
     """Figs. 3/4: tip error, v_minᵀq̈ and v_minᵀq̇ against time; first singular contact marked."""
     fig, axes = plt.subplots(3, 1, figsize=(8, 8), sharex=True)
@@ -42,7 +38,7 @@ def fluctuation_figure(runs: dict[str, ScenarioRun], path: str, title: str) -> s
         axes[0].plot(t, run.error, **style)
         axes[1].plot(t, acc, **style)
         axes[2].plot(t, vel, **style)
-        contact = _contact_time(run)
+        contact = run.first_time(run.trace["sigma_min"] < 0.02)
         if contact is not None:
             for ax in axes:
                 ax.axvline(contact, color=COLORS[name], ls=":", lw=0.8)
@@ -69,6 +65,74 @@ def error_figure(runs: dict[str, ScenarioRun], path: str, title: str) -> str:
     ax.grid(alpha=0.3, which="both")
     ax.legend()
     ax.set_title(title)
+    return _save(fig, path)
+
+
+def puma_path_figure(runs: dict[str, ScenarioRun], path: str, title: str) -> str:
+    """Paper Figs. 6–9: the wrist-centre path in the paper's x–y plane with the singular circle
+    (radius d3 = 0.15005 m about the joint-1 axis), the position error and the distance from the
+    circle against time. A cross marks the first tick with a joint at its limit, if any."""
+    fig = plt.figure(figsize=(11, 5.5))
+    grid = fig.add_gridspec(2, 2, width_ratios=(1.0, 1.3))
+    ax_xy = fig.add_subplot(grid[:, 0])
+    ax_err = fig.add_subplot(grid[0, 1])
+    ax_ring = fig.add_subplot(grid[1, 1], sharex=ax_err)
+    angle = np.linspace(0.0, 2.0 * np.pi, 361)
+    ax_xy.fill(D3 * np.cos(angle), D3 * np.sin(angle), color="0.9", zorder=0)
+    ax_xy.plot(D3 * np.cos(angle), D3 * np.sin(angle), color="0.3", lw=1.0,
+               label="singular circle (r = d3)")
+    for name, run in runs.items():
+        t = run.trace["time"]
+        xy = base_to_paper(run.trace["ee"])[:, :2]
+        style = {"color": COLORS[name], "label": LABELS[name], "lw": 1.0}
+        ax_xy.plot(xy[:, 0], xy[:, 1], **style)
+        ax_err.plot(t, run.error, **style)
+        ring_mm = 1e3 * (np.hypot(xy[:, 0], xy[:, 1]) - D3)
+        ax_ring.semilogy(t, np.maximum(ring_mm, 1e-4), **style)
+        limit = run.trace.get("joint_limit")
+        t_limit = None if limit is None else run.first_time(limit.any(axis=1))
+        if t_limit is not None:
+            k = int(np.searchsorted(t, t_limit))
+            ax_xy.plot(*xy[k], "x", color=COLORS[name], ms=9, mew=2)
+            for ax in (ax_err, ax_ring):
+                ax.axvline(t_limit, color=COLORS[name], ls="--", lw=0.8)
+    start = base_to_paper(next(iter(runs.values())).trace["ee"][0])
+    target = base_to_paper(np.asarray(next(iter(runs.values())).scenario.target[:3]))
+    ax_xy.plot(*start[:2], "ko", ms=5)
+    ax_xy.annotate("start", start[:2], textcoords="offset points", xytext=(5, 5))
+    ax_xy.plot(*target[:2], "k*", ms=10)
+    ax_xy.annotate("target", target[:2], textcoords="offset points", xytext=(5, -12))
+    ax_xy.set_aspect("equal")
+    ax_xy.set_xlabel("x (m, paper frame)")
+    ax_xy.set_ylabel("y (m, paper frame)")
+    ax_xy.legend(fontsize=8, loc="lower left")
+    ax_err.set_ylabel("position error (m)")
+    ax_ring.set_ylabel("distance from the\nsingular circle (mm)")
+    ax_ring.set_xlabel("time (s)" + ("  — dashed / ×: a joint reaches its limit"
+                                     if any("joint_limit" in r.trace and r.trace["joint_limit"].any()
+                                            for r in runs.values()) else ""))
+    for ax in (ax_xy, ax_err, ax_ring):
+        ax.grid(alpha=0.3)
+    fig.suptitle(title, fontsize=10)
+    return _save(fig, path)
+
+
+def puma_wrist_figure(runs: dict[str, ScenarioRun], path: str, title: str) -> str:
+    """Paper Fig. 10: q4, q5 and q6 against time; dotted: first |q5| < 0.01 rad."""
+    fig, axes = plt.subplots(3, 1, figsize=(8, 7), sharex=True)
+    for name, run in runs.items():
+        t, q = run.trace["time"], np.rad2deg(run.trace["qpos"])
+        t_q5 = run.first_time(np.abs(run.trace["qpos"][:, 4]) < 0.01)
+        for ax, joint in zip(axes, (3, 4, 5)):
+            ax.plot(t, q[:, joint], color=COLORS[name], label=LABELS[name], lw=1.0)
+            if t_q5 is not None:
+                ax.axvline(t_q5, color=COLORS[name], ls=":", lw=0.8)
+    for ax, joint in zip(axes, (4, 5, 6)):
+        ax.set_ylabel(f"q{joint} (deg)")
+        ax.grid(alpha=0.3)
+    axes[0].legend()
+    axes[2].set_xlabel("time (s)  — dotted: first |q5| < 0.01 rad")
+    fig.suptitle(title, fontsize=10)
     return _save(fig, path)
 
 

@@ -1,8 +1,14 @@
 """Re-run the paper's scenarios and check its claims (``drrac-gym reproduce``).
 
+The work is split into scenario *groups* (:data:`SCENARIO_GROUPS`, picked with ``--only``). A
+:class:`Group` lists the runs it needs as :class:`RunSpec` s (scenario, controller, env kwargs)
+and an ``analyse`` function that turns the finished runs into claims, printed tables and
+figures. Every run goes through :func:`simulate`, so a hook that needs each run (e.g. frames for
+a video) has one place to attach to.
+
 Each claim compares a measured quantity under DARAC and DRRAC with a criterion; the thresholds
-sit an order of magnitude or more away from what the ideal simulation gives, so a claim fails
-only when the behaviour changes, not when a digit does.
+sit several times (mostly orders of magnitude) away from what the simulation gives, so a claim
+fails only when the behaviour changes, not when a digit does.
 """
 
 from __future__ import annotations
@@ -10,18 +16,37 @@ from __future__ import annotations
 import json
 import os
 import sys
-from collections.abc import Callable
-from dataclasses import asdict, dataclass
+from collections.abc import Callable, Mapping
+from dataclasses import asdict, dataclass, field
+from typing import Any
 
 import numpy as np
 
 from drrac_gym import figures
-from drrac_gym.scenarios import TWO_LINK_OUTSIDE, TWO_LINK_SINGULAR, ScenarioRun, run_scenario
+from drrac_gym.metrics import episode_metrics
+from drrac_gym.robots.puma560 import QLIM, Puma560WristWorkspace
+from drrac_gym.scenarios import (
+    PUMA_EXP1,
+    PUMA_EXP1_RIGHT_ARM,
+    PUMA_EXP2,
+    PUMA_EXP3,
+    PUMA_ONE_SAMPLE,
+    TWO_LINK_OUTSIDE,
+    TWO_LINK_SINGULAR,
+    Scenario,
+    ScenarioRun,
+    run_scenario,
+)
 
 #: Controllers compared in every scenario.
 COMPARED = ("darac", "drrac")
 #: Time after which the two-link tip has settled onto the boundary under both laws (s).
 SETTLED_AFTER = 0.5
+#: Simulated time of the two-link runs with ``--quick`` (s). The PUMA runs keep their full
+#: duration: they take well under a second each and their convergence claims need it.
+QUICK_DURATION = 1.0
+#: The singular band σ_min < 0.02 (σ_0 of eq. 28, where the damping is at its maximum).
+SINGULAR_BAND = 0.02
 
 
 @dataclass(frozen=True)
@@ -31,24 +56,66 @@ class Claim:
     scenario: str
     claim: str
     quantity: str
-    darac: float
-    drrac: float
+    darac: float | None
+    drrac: float | None
     criterion: str
     passed: bool
 
 
-def two_link_summary(run: ScenarioRun) -> dict[str, float | None]:
-    """The Fig. 3/4 quantities of one run: first singular contact (σ_min < 0.02), RMS of
-    |v_minᵀq̇| and range of the tip error after :data:`SETTLED_AFTER`, final distance."""
-    t, sigma_min = run.trace["time"], run.trace["sigma_min"]
-    late = t >= SETTLED_AFTER
-    contact = np.flatnonzero(sigma_min < 0.02)
-    return {
-        "first_singular_contact_s": float(t[contact[0]]) if contact.size else None,
-        "degenerate_speed_rms_after_0.5s": float(np.sqrt(np.mean(run.trace["degenerate_speed"][late] ** 2))),
-        "error_range_after_0.5s_m": float(np.ptp(run.error[late])),
-        "final_distance_m": float(run.final_info["distance"]),
-    }
+@dataclass(frozen=True)
+class RunSpec:
+    """One simulation a group needs: ``scenario`` under ``controller`` with ``env_kwargs``.
+
+    ``label`` names the run inside its scenario (default: the controller); ``quick`` says
+    whether ``--quick`` shortens it to :data:`QUICK_DURATION`.
+    """
+
+    scenario: Scenario
+    controller: str
+    env_kwargs: Mapping[str, Any] = field(default_factory=dict)
+    label: str = ""
+    quick: bool = False
+
+    @property
+    def key(self) -> tuple[str, str]:
+        """(scenario name, label) under which :func:`reproduce` hands the run to ``analyse``."""
+        return self.scenario.name, self.label or self.controller
+
+
+@dataclass
+class GroupResult:
+    """What a group's ``analyse`` returns: its claims, printable tables and figure paths."""
+
+    claims: list[Claim] = field(default_factory=list)
+    tables: list[str] = field(default_factory=list)
+    figures: list[str] = field(default_factory=list)
+
+
+Runs = dict[tuple[str, str], ScenarioRun]
+
+
+@dataclass(frozen=True)
+class Group:
+    """A scenario group of ``drrac-gym reproduce``: its runs and how to analyse them."""
+
+    name: str
+    specs: tuple[RunSpec, ...]
+    analyse: Callable[[Runs, str], GroupResult]
+
+
+def simulate(spec: RunSpec, quick: bool = False) -> ScenarioRun:
+    """Run one :class:`RunSpec` (shortened to :data:`QUICK_DURATION` if ``quick`` and the spec
+    allows it)."""
+    duration = QUICK_DURATION if quick and spec.quick else None
+    return run_scenario(spec.scenario, spec.controller, duration, **spec.env_kwargs)
+
+
+def _compared(scenario: Scenario, quick: bool = False) -> tuple[RunSpec, ...]:
+    return tuple(RunSpec(scenario, law, quick=quick) for law in COMPARED)
+
+
+def _laws(runs: Runs, scenario: Scenario) -> dict[str, ScenarioRun]:
+    return {law: runs[scenario.name, law] for law in COMPARED}
 
 
 def _claim(scenario: str, claim: str, quantity: str, values: dict[str, float], criterion: str,
@@ -57,21 +124,47 @@ def _claim(scenario: str, claim: str, quantity: str, values: dict[str, float], c
                  bool(test(values["darac"], values["drrac"])))
 
 
-def two_link_claims(duration: float | None = None, out_dir: str | None = None
-                    ) -> tuple[list[Claim], dict[str, dict]]:
-    """Run Figs. 3/4 and 5 under DARAC and DRRAC; return the claims and the Fig. 3/4 summaries.
-    With ``out_dir``, also draw ``two_link_outside.png`` and ``two_link_singular.png``."""
-    outside = {c: run_scenario(TWO_LINK_OUTSIDE, c, duration) for c in COMPARED}
-    singular = {c: run_scenario(TWO_LINK_SINGULAR, c, duration) for c in COMPARED}
-    if out_dir is not None:
+def _table(title: str, rows: list[tuple], headers: tuple[str, ...]) -> str:
+    from tabulate import tabulate
+
+    return f"{title}:\n" + tabulate(rows, headers=headers, floatfmt=".4g")
+
+
+def _late_rms(run: ScenarioRun, key: str, after: float) -> float:
+    late = run.trace["time"] >= min(after, run.trace["time"][-1])
+    return float(np.sqrt(np.mean(run.trace[key][late] ** 2)))
+
+
+# ---------------------------------------------------------------------- two-link (section 3.3)
+def two_link_summary(run: ScenarioRun) -> dict[str, float | None]:
+    """The Fig. 3/4 quantities of one run: first singular contact (σ_min < 0.02), RMS of
+    |v_minᵀq̇| and range of the tip error after :data:`SETTLED_AFTER`, final distance."""
+    late = run.trace["time"] >= SETTLED_AFTER
+    return {
+        "first_singular_contact_s": run.first_time(run.trace["sigma_min"] < SINGULAR_BAND),
+        "degenerate_speed_rms_after_0.5s": _late_rms(run, "degenerate_speed", SETTLED_AFTER),
+        "error_range_after_0.5s_m": float(np.ptp(run.error[late])),
+        "final_distance_m": float(run.final_info["distance"]),
+    }
+
+
+def two_link_claims(runs: Runs, out_dir: str) -> GroupResult:
+    """Figs. 3/4 and 5 under DARAC and DRRAC: claims, the Fig. 3/4 summary table, and
+    ``two_link_outside.png`` / ``two_link_singular.png``."""
+    outside, singular = _laws(runs, TWO_LINK_OUTSIDE), _laws(runs, TWO_LINK_SINGULAR)
+    result = GroupResult(figures=[
         figures.fluctuation_figure(outside, os.path.join(out_dir, "two_link_outside.png"),
-                                   TWO_LINK_OUTSIDE.description)
+                                   TWO_LINK_OUTSIDE.description),
         figures.error_figure(singular, os.path.join(out_dir, "two_link_singular.png"),
-                             TWO_LINK_SINGULAR.description)
+                             TWO_LINK_SINGULAR.description),
+    ])
     summary = {c: two_link_summary(r) for c, r in outside.items()}
+    result.tables.append(_table(TWO_LINK_OUTSIDE.description,
+                                [(c, *v.values()) for c, v in summary.items()],
+                                ("controller", *summary["darac"].keys())))
     pick = lambda key: {c: summary[c][key] for c in COMPARED}
     name = TWO_LINK_OUTSIDE.name
-    claims = [
+    result.claims += [
         _claim(name, "both laws reach the singular point (0, 1) at about 0.25–0.3 s",
                "first σ_min < 0.02 (s)", pick("first_singular_contact_s"),
                "0.2 s ≤ t ≤ 0.35 s for both",
@@ -82,13 +175,13 @@ def two_link_claims(duration: float | None = None, out_dir: str | None = None
         _claim(name, "DARAC fluctuates around the singular point; DRRAC does not",
                "range of the tip error after 0.5 s (m)", pick("error_range_after_0.5s_m"),
                "DARAC > 5e-4, DRRAC < 1e-5", lambda a, b: a > 5e-4 and b < 1e-5),
+        _claim(TWO_LINK_SINGULAR.name,
+               "for a target at the singular point DRRAC converges more slowly",
+               "tip error at the end (m)",
+               {c: float(r.final_info["distance"]) for c, r in singular.items()},
+               "DRRAC > 10 × DARAC and DRRAC < 1 cm", lambda a, b: b > 10.0 * a and b < 0.01),
     ]
-    final = {c: float(r.final_info["distance"]) for c, r in singular.items()}
-    claims.append(_claim(
-        TWO_LINK_SINGULAR.name, "for a target at the singular point DRRAC converges more slowly",
-        "tip error at the end (m)", final, "DRRAC > 10 × DARAC and DRRAC < 1 cm",
-        lambda a, b: b > 10.0 * a and b < 0.01))
-    return claims, summary
+    return result
 
 
 #: Runs beyond the paper on the Fig. 3/4 scenario: (label, controller, env kwargs).
@@ -100,77 +193,226 @@ BEYOND_PAPER = (
 )
 
 
-def beyond_paper(duration: float | None = None, out_dir: str | None = None) -> list[tuple]:
+def beyond_paper(runs: Runs, out_dir: str) -> GroupResult:
     """The undamped law, Wampler–Leifer (C = K_D I) and a zero-order hold of torque on the
-    Fig. 3/4 scenario — not in the paper. Rows: label, numerical failure, end time, RMS
-    |v_minᵀq̇| after 0.5 s, tip error range after 0.5 s."""
-    rows, runs = [], {}
-    for label, controller, kwargs in BEYOND_PAPER:
-        run = run_scenario(TWO_LINK_OUTSIDE, controller, duration, **kwargs)
+    Fig. 3/4 scenario — not in the paper. Table rows: label, numerical failure, end time, RMS
+    |v_minᵀq̇| and tip error range after 0.5 s; figure ``two_link_beyond_paper.png``."""
+    rows = []
+    for label, _, _ in BEYOND_PAPER:
+        run = runs[TWO_LINK_OUTSIDE.name, label]
         late = run.trace["time"] >= min(SETTLED_AFTER, run.trace["time"][-1])
         rows.append((label, run.final_info["numerical_failure"], float(run.trace["time"][-1]),
-                     float(np.sqrt(np.mean(run.trace["degenerate_speed"][late] ** 2))),
+                     _late_rms(run, "degenerate_speed", SETTLED_AFTER),
                      float(np.ptp(run.error[late]))))
-        if not kwargs:
-            runs[controller] = run
-    if out_dir is not None:
-        figures.fluctuation_figure(
-            runs, os.path.join(out_dir, "two_link_beyond_paper.png"),
-            "beyond the paper: undamped RAC and Wampler–Leifer, " + TWO_LINK_OUTSIDE.description)
-    return rows
+    undamped = {c: runs[TWO_LINK_OUTSIDE.name, c] for c in ("rac", "wampler_leifer")}
+    return GroupResult(
+        tables=[_table("beyond the paper, " + TWO_LINK_OUTSIDE.description, rows,
+                       ("run", "numerical failure", "end (s)", "RMS |v_minᵀq̇| after 0.5 s",
+                        "error range after 0.5 s (m)"))],
+        figures=[figures.fluctuation_figure(
+            undamped, os.path.join(out_dir, "two_link_beyond_paper.png"),
+            "beyond the paper: undamped RAC and Wampler–Leifer, " + TWO_LINK_OUTSIDE.description)],
+    )
+
+
+# ---------------------------------------------------------------------- PUMA 560 (section 5)
+_WORKSPACE = Puma560WristWorkspace()
+
+
+def puma_metrics(run: ScenarioRun) -> dict[str, Any]:
+    """:func:`~drrac_gym.metrics.episode_metrics` of a PUMA run (goal: the target's position;
+    the pose target's orientation too; joint limits counted)."""
+    goal = np.asarray(run.scenario.target[:3])
+    quat = np.asarray(run.scenario.target[3:]) if len(run.scenario.target) == 7 else None
+    return episode_metrics(run.trace, goal, _WORKSPACE.distance(goal),
+                           control_period=run.control_period, joint_range=QLIM, goal_quat=quat)
+
+
+def puma_position_summary(run: ScenarioRun) -> dict[str, float | None]:
+    """Experiments 1/2 in numbers: first σ_min < 0.02, oscillations of the error, settling time
+    (within 2 mm of the best reachable distance), final error, RMS |v_minᵀq̇| after 6 s, final
+    joint speed, first joint-limit contact."""
+    m = puma_metrics(run)
+    return {
+        "first_singular_contact_s": run.first_time(run.trace["sigma_min"] < SINGULAR_BAND),
+        "fluctuations": m["fluctuation_count"],
+        "settling_time_s": m["settling_time"],
+        "final_error_m": m["final_distance"],
+        "degenerate_speed_rms_after_6s": _late_rms(run, "degenerate_speed", 6.0),
+        "final_joint_speed": m["final_joint_speed"],
+        "joint_limit_s": run.first_time(run.trace["joint_limit"].any(axis=1)),
+    }
+
+
+def _position_group(runs: Runs, out_dir: str, scenarios: tuple[Scenario, ...]
+                    ) -> tuple[GroupResult, dict[str, dict[str, float | None]]]:
+    """Figures and summary tables of PUMA position scenarios; the first scenario's summary."""
+    result, first = GroupResult(), None
+    for sc in scenarios:
+        laws = _laws(runs, sc)
+        result.figures.append(figures.puma_path_figure(
+            laws, os.path.join(out_dir, f"{sc.name}.png"), sc.description))
+        summary = {c: puma_position_summary(r) for c, r in laws.items()}
+        result.tables.append(_table(sc.description, [(c, *v.values()) for c, v in summary.items()],
+                                    ("controller", *summary["darac"].keys())))
+        first = first or summary
+    return result, first
+
+
+def puma_exp1(runs: Runs, out_dir: str) -> GroupResult:
+    """Experiment 1 (paper Figs. 6, 7): a straight path across the unreachable cylinder; and,
+    beyond the paper, the same from the right arm (figures ``puma_exp1*.png``)."""
+    result, s = _position_group(runs, out_dir, (PUMA_EXP1, PUMA_EXP1_RIGHT_ARM))
+    pick = lambda key: {c: s[c][key] for c in COMPARED}
+    name = PUMA_EXP1.name
+    result.claims += [
+        _claim(name, "both touch the singular circle on the way",
+               "first σ_min < 0.02 (s)", pick("first_singular_contact_s"), "t < 3 s for both",
+               lambda a, b: all(x is not None and x < 3.0 for x in (a, b))),
+        _claim(name, "both converge to zero error", "position error at 12 s (m)",
+               pick("final_error_m"), "< 1e-4 for both", lambda a, b: max(a, b) < 1e-4),
+        _claim(name, "DARAC converges faster than DRRAC", "settling time, within 2 mm (s)",
+               pick("settling_time_s"), "DARAC < DRRAC",
+               lambda a, b: a is not None and b is not None and a < b),
+        _claim(name, "DARAC fluctuates around the singular circle; DRRAC at most once, slightly",
+               "oscillations of the position error (≥ 0.2 mm)", pick("fluctuations"),
+               "DARAC ≥ 2, DRRAC ≤ 1", lambda a, b: a >= 2 and b <= 1),
+    ]
+    return result
+
+
+def puma_exp2(runs: Runs, out_dir: str) -> GroupResult:
+    """Experiment 2 (paper Figs. 8, 9): the target inside the unreachable cylinder."""
+    result, s = _position_group(runs, out_dir, (PUMA_EXP2,))
+    pick = lambda key: {c: s[c][key] for c in COMPARED}
+    nearest = _WORKSPACE.project(np.asarray(PUMA_EXP2.target))
+    laws = _laws(runs, PUMA_EXP2)
+    name = PUMA_EXP2.name
+    result.claims += [
+        _claim(name, "DARAC fluctuates at the boundary; DRRAC slides along it without fluctuation",
+               "oscillations of the position error (≥ 0.2 mm)", pick("fluctuations"),
+               "DARAC ≥ 3, DRRAC = 0", lambda a, b: a >= 3 and b == 0),
+        _claim(name, "DARAC's joint rate along the degenerate direction is never damped",
+               "RMS |v_minᵀq̇| after 6 s (rad/s)", pick("degenerate_speed_rms_after_6s"),
+               "DARAC > 0.1, DRRAC < 0.02", lambda a, b: a > 0.1 and b < 0.02),
+        _claim(name, "DRRAC converges to the singular point nearest the target",
+               "final distance to that point (m)",
+               {c: float(np.linalg.norm(r.trace["ee"][-1] - nearest)) for c, r in laws.items()},
+               "DRRAC < 2e-3", lambda a, b: b < 2e-3),
+    ]
+    return result
+
+
+def wrist_summary(run: ScenarioRun, after: float = 3.0) -> dict[str, float | None]:
+    """Experiment 3 in numbers: first |q5| < 0.01 rad, |q5| at the end, and after ``after`` s
+    the mean |q̇4| and the counter-rotation mismatch mean|q̇4 + q̇6| / mean(|q̇4| + |q̇6|)
+    (0 when joints 4 and 6 turn at the same speed in opposite directions)."""
+    q, qd = run.trace["qpos"], run.trace["qvel"]
+    late = run.trace["time"] >= after
+    return {
+        "first_q5_below_0.01_s": run.first_time(np.abs(q[:, 4]) < 0.01),
+        "final_abs_q5_rad": float(abs(q[-1, 4])),
+        "mean_abs_qd4_after_3s": float(np.mean(np.abs(qd[late, 3]))),
+        "counter_rotation_mismatch_after_3s": float(
+            np.mean(np.abs(qd[late, 3] + qd[late, 5]))
+            / np.mean(np.abs(qd[late, 3]) + np.abs(qd[late, 5]))),
+        "final_error_m": float(run.error[-1]),
+        "self_motion_rad": puma_metrics(run)["self_motion"],
+    }
+
+
+def puma_exp3(runs: Runs, out_dir: str) -> GroupResult:
+    """Experiment 3 (paper Fig. 10): the wrist singularity q5 = 0; and the one-sample removal of
+    eq. (27) at ``qr`` (figure ``puma_exp3.png``)."""
+    laws = _laws(runs, PUMA_EXP3)
+    result = GroupResult(figures=[figures.puma_wrist_figure(
+        laws, os.path.join(out_dir, f"{PUMA_EXP3.name}.png"), PUMA_EXP3.description)])
+    s = {c: wrist_summary(r) for c, r in laws.items()}
+    result.tables.append(_table(PUMA_EXP3.description, [(c, *v.values()) for c, v in s.items()],
+                                ("controller", *s["darac"].keys())))
+    pick = lambda key: {c: s[c][key] for c in COMPARED}
+    name = PUMA_EXP3.name
+    one = _laws(runs, PUMA_ONE_SAMPLE)
+    result.claims += [
+        _claim(name, "both bring the wrist to the singular pose q5 = 0 (from 0.49 rad)",
+               "|q5| at 6 s (rad)", pick("final_abs_q5_rad"), "< 0.1 for both",
+               lambda a, b: max(a, b) < 0.1),
+        _claim(name, "DARAC: joints 4 and 6 keep turning once q5 ≈ 0; DRRAC: they stop",
+               "mean |q̇4| after 3 s (rad/s)", pick("mean_abs_qd4_after_3s"),
+               "DARAC > 0.02, DRRAC < 0.005", lambda a, b: a > 0.02 and b < 0.005),
+        _claim(name, "DARAC's joints 4 and 6 turn at the same speed in opposite directions",
+               "mean|q̇4 + q̇6| / mean(|q̇4| + |q̇6|) after 3 s",
+               pick("counter_rotation_mismatch_after_3s"), "DARAC < 0.05",
+               lambda a, b: a < 0.05),
+        _claim(PUMA_ONE_SAMPLE.name,
+               "at σ_min = 0 DRRAC removes v_minᵀq̇ in one sample (eq. 27); DARAC keeps it",
+               "|v_minᵀq̇| after one 3 ms sample / before",
+               {c: float(r.trace["degenerate_speed"][1] / r.trace["degenerate_speed"][0])
+                for c, r in one.items()},
+               "DARAC > 0.99, DRRAC < 1e-6", lambda a, b: a > 0.99 and b < 1e-6),
+    ]
+    return result
+
+
+#: The scenario groups of ``drrac-gym reproduce`` in run order; ``--only`` picks among them.
+SCENARIO_GROUPS: dict[str, Group] = {
+    g.name: g for g in (
+        Group("two_link", _compared(TWO_LINK_OUTSIDE, quick=True)
+              + _compared(TWO_LINK_SINGULAR, quick=True), two_link_claims),
+        Group("beyond_paper", tuple(RunSpec(TWO_LINK_OUTSIDE, c, kw, label, quick=True)
+                                    for label, c, kw in BEYOND_PAPER), beyond_paper),
+        Group("puma_exp1", _compared(PUMA_EXP1) + _compared(PUMA_EXP1_RIGHT_ARM), puma_exp1),
+        Group("puma_exp2", _compared(PUMA_EXP2), puma_exp2),
+        Group("puma_exp3", _compared(PUMA_EXP3) + _compared(PUMA_ONE_SAMPLE), puma_exp3),
+    )
+}
+GROUPS = tuple(SCENARIO_GROUPS)
 
 
 def write_claims(claims: list[Claim], out_dir: str) -> None:
-    """``claims.json`` and ``claims.md`` in ``out_dir``."""
+    """``claims.json``, ``claims.md`` (Markdown) and ``claims.txt`` (plain text) in ``out_dir``."""
     os.makedirs(out_dir, exist_ok=True)
     with open(os.path.join(out_dir, "claims.json"), "w") as f:
         json.dump([asdict(c) for c in claims], f, indent=2)
-    with open(os.path.join(out_dir, "claims.md"), "w") as f:
-        f.write(claims_table(claims, fmt="github") + "\n")
+    for name, fmt in (("claims.md", "github"), ("claims.txt", "simple")):
+        with open(os.path.join(out_dir, name), "w") as f:
+            f.write(claims_table(claims, fmt=fmt) + "\n")
 
 
 def claims_table(claims: list[Claim], fmt: str = "simple") -> str:
+    """The claims as a table (``tabulate`` format ``fmt``; Markdown formats escape ``|``)."""
     from tabulate import tabulate
 
-    rows = [(c.scenario, c.claim, c.quantity, f"{c.darac:.4g}", f"{c.drrac:.4g}", c.criterion,
-             "PASS" if c.passed else "FAIL") for c in claims]
+    value = lambda x: "–" if x is None else f"{x:.4g}"
+    cell = (lambda text: text.replace("|", "\\|")) if fmt in ("github", "pipe") else str
+    rows = [(c.scenario, cell(c.claim), cell(c.quantity), value(c.darac), value(c.drrac),
+             cell(c.criterion), "PASS" if c.passed else "FAIL") for c in claims]
     return tabulate(rows, headers=("scenario", "claim", "quantity", "DARAC", "DRRAC",
                                    "criterion", "result"), tablefmt=fmt)
 
 
-#: Scenario groups of ``drrac-gym reproduce``; ``--only`` picks among these names.
-GROUPS = ("two_link", "beyond_paper")
-
-
 def reproduce(out_dir: str, quick: bool = False, only: list[str] | None = None) -> int:
-    """Run the scenario groups, print the tables, write figures and ``claims.{md,json}`` to
-    ``out_dir``; return the exit code (1 if a claim fails, 2 for an unknown group)."""
-    from tabulate import tabulate
-
+    """Run the scenario groups, print their tables and the claims, write the figures and
+    ``claims.{json,md,txt}`` to ``out_dir``; return the exit code (1 if a claim fails, 2 for an
+    unknown group)."""
     selected = list(GROUPS) if not only else list(only)
     unknown = sorted(set(selected) - set(GROUPS))
     if unknown:
         print(f"drrac-gym reproduce: unknown scenario group(s) {unknown}; allowed: "
               f"{', '.join(GROUPS)}", file=sys.stderr)
         return 2
-    duration = 1.0 if quick else None
     os.makedirs(out_dir, exist_ok=True)
     claims: list[Claim] = []
-    if "two_link" in selected:
-        group_claims, summary = two_link_claims(duration, out_dir)
-        claims += group_claims
-        print(TWO_LINK_OUTSIDE.description + ":")
-        print(tabulate([(c, *v.values()) for c, v in summary.items()],
-                       headers=("controller", *next(iter(summary.values())).keys()),
-                       floatfmt=".4g"), end="\n\n")
-    if "beyond_paper" in selected:
-        print("beyond the paper, " + TWO_LINK_OUTSIDE.description + ":")
-        print(tabulate(beyond_paper(duration, out_dir),
-                       headers=("run", "numerical failure", "end (s)",
-                                "RMS |v_minᵀq̇| after 0.5 s", "error range after 0.5 s (m)"),
-                       floatfmt=".4g"), end="\n\n")
+    for name in GROUPS:
+        if name not in selected:
+            continue
+        group = SCENARIO_GROUPS[name]
+        result = group.analyse({spec.key: simulate(spec, quick) for spec in group.specs}, out_dir)
+        claims += result.claims
+        for table in result.tables:
+            print(table, end="\n\n")
     if claims:
         print(claims_table(claims))
     write_claims(claims, out_dir)
-    print(f"\nwrote figures and claims.md / claims.json to {out_dir}")
+    print(f"\nwrote figures and claims.json / .md / .txt to {out_dir}")
     return 0 if all(c.passed for c in claims) else 1

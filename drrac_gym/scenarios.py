@@ -56,6 +56,11 @@ class ScenarioRun:
         p = self.trace["ee"].shape[1]
         return np.linalg.norm(self.trace["ee"] - np.asarray(self.scenario.target[:p]), axis=1)
 
+    def first_time(self, mask: np.ndarray) -> float | None:
+        """Time (s) of the first tick where the boolean ``mask`` (T,) holds; None if never."""
+        hit = np.flatnonzero(mask)
+        return float(self.trace["time"][hit[0]]) if hit.size else None
+
 
 TWO_LINK_OUTSIDE = Scenario(
     name="two_link_outside",
@@ -122,6 +127,10 @@ def _puma_scenarios() -> dict[str, Scenario]:
 
     start = tuple(paper_to_base((-0.1, 0.2, 0.8)))
     branch = ("right", "up", "flip")
+    # Experiment 1's target needs q1 = ±180° on the right arm, outside joint 1's ±160°: only the
+    # left arm (q1 = −90° there) reaches it without crossing the singular circle. See PUMA_EXP1.
+    left_arm = ("left", "up", "noflip")
+    exp1_target = tuple(paper_to_base((0.15, -0.15, 0.8)))
     paper = {"max_speed": 0.1}  # K_P 64, K_D 16, Δt 3 ms, Lin–Wu ρ are the env defaults
     T_qr = fk(QR)
     qr_pose = tuple(np.r_[T_qr[:3, 3], mat_to_quat(T_qr[:3, :3])])
@@ -129,12 +138,22 @@ def _puma_scenarios() -> dict[str, Scenario]:
         "PUMA_EXP1": Scenario(
             name="puma_exp1",
             env_id="drrac_gym/Puma560Position-v0",
-            reset_options={"ee0": start, "branch": branch},
-            target=tuple(paper_to_base((0.15, -0.15, 0.8))),
+            reset_options={"ee0": start, "branch": left_arm},
+            target=exp1_target,
             duration=12.0,
             env_kwargs=paper,
             description="PUMA exp. 1: wrist centre paper (−0.1, 0.2, 0.8) → (0.15, −0.15, 0.8), "
-            "the straight path crosses the unreachable cylinder",
+            "the straight path crosses the unreachable cylinder (left arm)",
+        ),
+        "PUMA_EXP1_RIGHT_ARM": Scenario(
+            name="puma_exp1_right_arm",
+            env_id="drrac_gym/Puma560Position-v0",
+            reset_options={"ee0": start, "branch": branch},
+            target=exp1_target,
+            duration=12.0,
+            env_kwargs=paper,
+            description="beyond the paper: PUMA exp. 1 from the right arm, where the target needs "
+            "q1 = ±180° (joint 1 stops at ±160°)",
         ),
         "PUMA_EXP2": Scenario(
             name="puma_exp2",
@@ -169,14 +188,25 @@ def _puma_scenarios() -> dict[str, Scenario]:
 
 
 _PUMA = _puma_scenarios()
-#: The paper's PUMA 560 experiments 1–3 (paper frame mapped with ``paper_to_base``; start on the
-#: "right, up, flip" branch, q ≈ (−21.3°, 97.3°, −125.3°, 0, 28.0°, 21.3°); V_max 0.1 m/s).
+#: The paper's PUMA 560 experiments 1–3 (paper frame mapped with ``paper_to_base``; V_max 0.1 m/s).
+#: All start at the wrist centre paper (−0.1, 0.2, 0.8); the paper does not give the arm
+#: configuration. Experiments 2 and 3 start on the "right, up, flip" branch,
+#: q ≈ (−21.3°, 97.3°, −125.3°, 0, 28.0°, 21.3°), the side of experiment 3's target ``qr``.
+#: Experiment 1 starts on the "left, up, noflip" branch, q ≈ (74.4°, 82.7°, −49.3°, 0, −33.4°,
+#: −74.4°): on the right arm its target's only solution is q1 = ±180°, outside joint 1's ±160°
+#: range (Craig's PUMA 560 has the same range), so from there it is reachable only by crossing
+#: the singular circle onto the left arm (``PUMA_EXP1_RIGHT_ARM`` shows what happens then).
 PUMA_EXP1: Scenario = _PUMA["PUMA_EXP1"]
 PUMA_EXP2: Scenario = _PUMA["PUMA_EXP2"]
 PUMA_EXP3: Scenario = _PUMA["PUMA_EXP3"]
+#: Beyond the paper: experiment 1 from the right arm. DARAC's slide goes the long way round and
+#: jams joint 1 at −160°; DRRAC crosses the singular circle once onto the left arm and converges.
+PUMA_EXP1_RIGHT_ARM: Scenario = _PUMA["PUMA_EXP1_RIGHT_ARM"]
 #: Beyond the paper (eq. 27): DRRAC removes the null-direction joint rate in one sample.
 PUMA_ONE_SAMPLE: Scenario = _PUMA["PUMA_ONE_SAMPLE"]
-PUMA_SCENARIOS: tuple[Scenario, ...] = (PUMA_EXP1, PUMA_EXP2, PUMA_EXP3, PUMA_ONE_SAMPLE)
+PUMA_SCENARIOS: tuple[Scenario, ...] = (
+    PUMA_EXP1, PUMA_EXP1_RIGHT_ARM, PUMA_EXP2, PUMA_EXP3, PUMA_ONE_SAMPLE
+)
 
 
 def puma_experiment_summary() -> list[str]:

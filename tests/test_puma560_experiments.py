@@ -10,8 +10,23 @@ import numpy as np
 import pytest
 
 from drrac_gym.metrics import episode_metrics
-from drrac_gym.robots.puma560 import QLIM, QR, Puma560WristWorkspace, paper_to_base
-from drrac_gym.scenarios import PUMA_EXP1, PUMA_EXP2, PUMA_EXP3, PUMA_ONE_SAMPLE, run_scenario
+from drrac_gym.robots.puma560 import (
+    QLIM,
+    QR,
+    Puma560WristWorkspace,
+    base_to_paper,
+    ik_wrist_centre,
+    paper_to_base,
+    within_limits,
+)
+from drrac_gym.scenarios import (
+    PUMA_EXP1,
+    PUMA_EXP1_RIGHT_ARM,
+    PUMA_EXP2,
+    PUMA_EXP3,
+    PUMA_ONE_SAMPLE,
+    run_scenario,
+)
 
 LAWS = ("darac", "drrac")
 WS = Puma560WristWorkspace()
@@ -32,6 +47,11 @@ def exp1():
 
 
 @pytest.fixture(scope="module")
+def exp1_right_arm():
+    return {c: run_scenario(PUMA_EXP1_RIGHT_ARM, c) for c in LAWS}
+
+
+@pytest.fixture(scope="module")
 def exp2():
     return {c: run_scenario(PUMA_EXP2, c) for c in LAWS}
 
@@ -41,13 +61,24 @@ def exp3():
     return {c: run_scenario(PUMA_EXP3, c) for c in LAWS}
 
 
-def test_scenarios_start_at_the_paper_configuration():
-    env = gym.make(PUMA_EXP1.env_id)
-    env.reset(seed=0, options=PUMA_EXP1.reset_options)
-    np.testing.assert_allclose(
-        np.rad2deg(env.unwrapped.data.qpos), [-21.29, 97.30, -125.31, 0.0, 28.01, 21.29], atol=0.01
-    )
+@pytest.mark.parametrize("scenario, q_deg", [
+    (PUMA_EXP1, [74.42, 82.70, -49.31, 0.0, -33.39, -74.42]),  # left arm
+    (PUMA_EXP1_RIGHT_ARM, [-21.29, 97.30, -125.31, 0.0, 28.01, 21.29]),
+    (PUMA_EXP2, [-21.29, 97.30, -125.31, 0.0, 28.01, 21.29]),
+])
+def test_scenarios_start_at_the_paper_position(scenario, q_deg):
+    env = gym.make(scenario.env_id)
+    _, info = env.reset(seed=0, options=scenario.reset_options)
+    np.testing.assert_allclose(np.rad2deg(env.unwrapped.data.qpos), q_deg, atol=0.01)
+    np.testing.assert_allclose(base_to_paper(info["ee"]), [-0.1, 0.2, 0.8], atol=1e-9)
     env.close()
+
+
+def test_exp1_target_is_out_of_joint_1_range_on_the_right_arm_only():
+    target = np.asarray(PUMA_EXP1.target)
+    q1_right = ik_wrist_centre(target, "right")[0]
+    assert abs(q1_right) > np.deg2rad(179.9) > QLIM[0, 1]  # |q1| ≈ 180° > 160°
+    assert within_limits(np.r_[ik_wrist_centre(target, "left"), 0.0, 0.0, 0.0])  # q1 = −90°
 
 
 # ------------------------------------------------------------------ experiment 1
@@ -56,15 +87,22 @@ def test_exp1_darac_touches_the_singular_circle_at_0p8_s_and_fluctuates(exp1):
     t_touch = run.trace["time"][np.argmax(run.trace["sigma_min"] < 0.01)]
     assert 0.7 < t_touch < 0.9  # measured 0.816 s
     m = metrics(run)
-    assert m["fluctuation_count"] >= 2  # measured 4 (amplitude 3.4 mm)
+    assert m["fluctuation_count"] >= 2  # measured 4 (amplitude 3.7 mm)
     assert m["fluctuation_amplitude"] > 1e-3
 
 
-def test_exp1_darac_slide_carries_joint_1_into_its_limit(exp1):
-    """With the joint limits modelled, DARAC's slide around the cylinder goes the long way (q1
-    decreasing) and joint 1 reaches its −160° limit at ≈ 6.9 s; the wrist centre stays there,
-    ≈ 44 mm short of the target, to the end."""
-    run = exp1["darac"]
+def test_exp1_both_converge_darac_first(exp1):
+    settle = {law: metrics(run)["settling_time"] for law, run in exp1.items()}
+    assert 6.5 < settle["darac"] < settle["drrac"] < 10.0  # measured 7.52 s and 9.31 s
+    for run in exp1.values():
+        assert run.error[-1] < 1e-6 and not run.trace["joint_limit"].any()
+
+
+def test_exp1_right_arm_darac_slide_carries_joint_1_into_its_limit(exp1_right_arm):
+    """From the right arm DARAC's slide around the cylinder goes the long way (q1 decreasing
+    towards the target's −180°) and joint 1 reaches its −160° limit at ≈ 6.9 s; the wrist
+    centre stays there, ≈ 44 mm short of the target, to the end."""
+    run = exp1_right_arm["darac"]
     limit = run.trace["joint_limit"]
     t_hit = run.trace["time"][np.argmax(limit[:, 0])]
     assert limit[:, 0].any() and 6.0 < t_hit < 8.0  # measured 6.894 s
@@ -73,26 +111,37 @@ def test_exp1_darac_slide_carries_joint_1_into_its_limit(exp1):
     assert 0.03 < run.error[-1] < 0.06  # measured 0.0436 m
 
 
-def test_exp1_drrac_reaches_the_circle_later_slides_without_fluctuation_and_converges(exp1):
-    darac, run = exp1["darac"], exp1["drrac"]
-    t_touch = run.trace["time"][np.argmax(run.trace["sigma_min"] < 0.01)]
-    assert t_touch > darac.trace["time"][np.argmax(darac.trace["sigma_min"] < 0.01)] + 0.2  # 1.119 s
-    assert np.diff(run.error).max() < 1e-9  # strictly decreasing error (measured max step 4e-12)
-    m = metrics(run)
-    assert m["fluctuation_count"] == 0
-    assert 7.0 < m["settling_time"] < 10.0  # measured 8.26 s (within 2 mm)
-    assert run.error[at(run, 6.0)] > 0.1  # the speed limit: not within 6 s (0.199 m)
+def test_exp1_right_arm_drrac_crosses_the_circle_once_onto_the_left_arm(exp1_right_arm):
+    run = exp1_right_arm["drrac"]
+    q, ee = run.trace["qpos"], run.trace["ee"]
+    reach = ee[:, 0] * np.cos(q[:, 0]) + ee[:, 1] * np.sin(q[:, 0])  # r of the arm plane
+    assert reach[0] > 0 > reach[-1]  # right arm → left arm ...
+    assert np.count_nonzero(np.diff(np.sign(reach))) == 1  # ... crossing the circle once
+    assert q[-1, 0] == pytest.approx(ik_wrist_centre(PUMA_EXP1.target, "left")[0], abs=1e-6)
     assert run.error[-1] < 1e-6 and not run.trace["joint_limit"].any()
 
 
-def test_exp1_without_joint_limits_both_converge_darac_first():
-    """The paper's ideal simulation: with the limits removed both converge in 7–9 s."""
+def test_exp1_drrac_reaches_the_circle_later_slides_without_fluctuation_and_converges(exp1):
+    darac, run = exp1["darac"], exp1["drrac"]
+    band = lambda r: r.trace["time"][np.argmax(r.trace["sigma_min"] < 0.02)]
+    assert band(run) > band(darac) + 0.2  # measured 1.119 s and 0.801 s
+    assert np.diff(run.error).max() < 1e-9  # strictly decreasing error (measured max step 4e-12)
+    m = metrics(run)
+    assert m["fluctuation_count"] == 0
+    assert 7.0 < m["settling_time"] < 10.0  # measured 9.31 s (within 2 mm)
+    assert run.error[at(run, 6.0)] > 0.1  # the speed limit: not within 6 s
+    assert run.error[-1] < 1e-6 and not run.trace["joint_limit"].any()
+
+
+def test_exp1_right_arm_without_joint_limits_both_converge_darac_first():
+    """With the limits removed, the right-arm start converges too (DARAC at q1 = −180°)."""
     settle = {}
+    sc = PUMA_EXP1_RIGHT_ARM
     for law in LAWS:
-        env = gym.make(PUMA_EXP1.env_id, controller=law, max_speed=0.1).unwrapped
+        env = gym.make(sc.env_id, controller=law, max_speed=0.1).unwrapped
         env.model.jnt_limited[:] = 0
-        env.reset(seed=0, options={**PUMA_EXP1.reset_options, "goal": PUMA_EXP1.target})
-        action = env.action_from_target(PUMA_EXP1.target)
+        env.reset(seed=0, options={**sc.reset_options, "goal": sc.target})
+        action = env.action_from_target(sc.target)
         for step in range(267):  # 12 s
             info = env.step(action)[4]
             if info["distance"] < 2e-3 and law not in settle:

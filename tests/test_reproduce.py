@@ -1,11 +1,17 @@
-"""The paper's two-link claims (section 3.3, Figs. 3–5), measured on the MuJoCo model."""
+"""The paper's two-link claims (section 3.3, Figs. 3–5), measured on the MuJoCo model, and
+``drrac-gym reproduce`` (every group, its figures and claims; exit codes)."""
+
+import json
 
 import numpy as np
 import pytest
 
 from drrac_gym.cli import main
-from drrac_gym.reproduce import SETTLED_AFTER, two_link_claims
-from drrac_gym.scenarios import TWO_LINK_OUTSIDE, TWO_LINK_SINGULAR, run_scenario
+from drrac_gym.reproduce import COMPARED, SCENARIO_GROUPS, SETTLED_AFTER, Group, RunSpec
+from drrac_gym.scenarios import PUMA_EXP2, TWO_LINK_OUTSIDE, TWO_LINK_SINGULAR, run_scenario
+
+FIGURES = ("two_link_outside", "two_link_singular", "two_link_beyond_paper", "puma_exp1",
+           "puma_exp1_right_arm", "puma_exp2", "puma_exp3")
 
 
 @pytest.fixture(scope="module")
@@ -44,13 +50,30 @@ def test_drrac_approaches_a_singular_target_more_slowly_than_darac():
     assert 1e-4 < final["drrac"] < 1e-2
 
 
-def test_claims_pass_and_reproduce_writes_them(tmp_path):
-    claims, _ = two_link_claims()
-    assert all(c.passed for c in claims), [c for c in claims if not c.passed]
+def test_reproduce_quick_passes_every_claim_and_writes_every_figure(tmp_path, capsys):
     assert main(["reproduce", "--quick", "--out", str(tmp_path)]) == 0
-    assert (tmp_path / "claims.md").read_text().count("PASS") == len(claims)
-    for figure in ("two_link_outside", "two_link_singular", "two_link_beyond_paper"):
+    claims = json.loads((tmp_path / "claims.json").read_text())
+    assert all(c["passed"] for c in claims), [c for c in claims if not c["passed"]]
+    scenarios = {c["scenario"] for c in claims}
+    assert {"two_link_outside", "two_link_singular", "puma_exp1", "puma_exp2", "puma_exp3",
+            "puma_one_sample"} <= scenarios
+    for table in ("claims.md", "claims.txt"):
+        assert (tmp_path / table).read_text().count("PASS") == len(claims)
+    assert capsys.readouterr().out.count("PASS") == len(claims)
+    for figure in FIGURES:
         assert (tmp_path / f"{figure}.png").stat().st_size > 10_000
+
+
+def test_reproduce_exits_1_when_a_claim_fails(tmp_path, monkeypatch):
+    """DRRAC runs filed under both laws: DARAC's fluctuation claims of experiment 2 must fail."""
+    swapped = tuple(RunSpec(PUMA_EXP2, "drrac", label=law) for law in COMPARED)
+    monkeypatch.setitem(SCENARIO_GROUPS, "puma_exp2",
+                        Group("puma_exp2", swapped, SCENARIO_GROUPS["puma_exp2"].analyse))
+    assert main(["reproduce", "--only", "puma_exp2", "--out", str(tmp_path)]) == 1
+    claims = json.loads((tmp_path / "claims.json").read_text())
+    assert {c["scenario"] for c in claims} == {"puma_exp2"}
+    assert "FAIL" in (tmp_path / "claims.md").read_text()
+    assert sorted(p.name for p in tmp_path.glob("*.png")) == ["puma_exp2.png"]
 
 
 def test_reproduce_rejects_an_unknown_group(tmp_path, capsys):
