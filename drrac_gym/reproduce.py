@@ -130,16 +130,20 @@ def _table(title: str, rows: list[tuple], headers: tuple[str, ...]) -> str:
     return f"{title}:\n" + tabulate(rows, headers=headers, floatfmt=".4g")
 
 
+def _late(run: ScenarioRun, after: float) -> np.ndarray:
+    """Mask of the ticks from ``after`` s on (the last tick if the run is shorter)."""
+    return run.trace["time"] >= min(after, run.trace["time"][-1])
+
+
 def _late_rms(run: ScenarioRun, key: str, after: float) -> float:
-    late = run.trace["time"] >= min(after, run.trace["time"][-1])
-    return float(np.sqrt(np.mean(run.trace[key][late] ** 2)))
+    return float(np.sqrt(np.mean(run.trace[key][_late(run, after)] ** 2)))
 
 
 # ---------------------------------------------------------------------- two-link (section 3.3)
 def two_link_summary(run: ScenarioRun) -> dict[str, float | None]:
     """The Fig. 3/4 quantities of one run: first singular contact (σ_min < 0.02), RMS of
     |v_minᵀq̇| and range of the tip error after :data:`SETTLED_AFTER`, final distance."""
-    late = run.trace["time"] >= SETTLED_AFTER
+    late = _late(run, SETTLED_AFTER)
     return {
         "first_singular_contact_s": run.first_time(run.trace["sigma_min"] < SINGULAR_BAND),
         "degenerate_speed_rms_after_0.5s": _late_rms(run, "degenerate_speed", SETTLED_AFTER),
@@ -200,7 +204,7 @@ def beyond_paper(runs: Runs, out_dir: str) -> GroupResult:
     rows = []
     for label, _, _ in BEYOND_PAPER:
         run = runs[TWO_LINK_OUTSIDE.name, label]
-        late = run.trace["time"] >= min(SETTLED_AFTER, run.trace["time"][-1])
+        late = _late(run, SETTLED_AFTER)
         rows.append((label, run.final_info["numerical_failure"], float(run.trace["time"][-1]),
                      _late_rms(run, "degenerate_speed", SETTLED_AFTER),
                      float(np.ptp(run.error[late]))))
@@ -308,7 +312,7 @@ def wrist_summary(run: ScenarioRun, after: float = 3.0) -> dict[str, float | Non
     the mean |q̇4| and the counter-rotation mismatch mean|q̇4 + q̇6| / mean(|q̇4| + |q̇6|)
     (0 when joints 4 and 6 turn at the same speed in opposite directions)."""
     q, qd = run.trace["qpos"], run.trace["qvel"]
-    late = run.trace["time"] >= after
+    late = _late(run, after)
     return {
         "first_q5_below_0.01_s": run.first_time(np.abs(q[:, 4]) < 0.01),
         "final_abs_q5_rad": float(abs(q[-1, 4])),
