@@ -40,9 +40,8 @@ demo: $(VENV)/.base
 test: $(VENV)/.dev system-deps
 	$(PY) -m pytest
 
-bench: $(VENV)/.base
-	$(PY) benchmarks/bench_envs.py
-	$(PY) benchmarks/bench_evaluate.py
+bench: $(VENV)/.dev
+	$(PY) benchmarks/bench.py
 
 clean:
 	rm -rf $(VENV) out build dist *.egg-info

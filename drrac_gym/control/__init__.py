@@ -28,6 +28,8 @@ from .laws import (
     darac_acceleration,
     drrac_acceleration,
     rac_acceleration,
+    singular_values,
+    svd,
     wampler_leifer_acceleration,
 )
 
@@ -50,6 +52,8 @@ __all__ = [
     "quat_conjugate",
     "quat_multiply",
     "rac_acceleration",
+    "singular_values",
+    "svd",
     "task_acceleration",
     "wampler_leifer_acceleration",
 ]

@@ -66,8 +66,8 @@ def task_acceleration(
         if speed > max_speed:
             pe = np.array(pe, dtype=float)
             pe[rows] *= max_speed / speed
-    vel = -xdot if xd_d is None else xd_d - xdot
-    a = pe + kd * vel - jdot_qdot
+    a = pe - kd * xdot if xd_d is None else pe + kd * (xd_d - xdot)
+    a -= jdot_qdot
     if xdd_d is not None:
         a += xdd_d
     return a

@@ -19,10 +19,12 @@ evaluated with the Moore–Penrose pseudo-inverse.
 
 from __future__ import annotations
 
+import math
 from collections.abc import Callable
 from typing import NamedTuple
 
 import numpy as np
+from scipy.linalg.lapack import dgesdd as _dgesdd
 
 __all__ = [
     "LAW_NAMES",
@@ -31,6 +33,8 @@ __all__ = [
     "darac_acceleration",
     "drrac_acceleration",
     "rac_acceleration",
+    "singular_values",
+    "svd",
     "wampler_leifer_acceleration",
 ]
 
@@ -58,6 +62,34 @@ class LawResult(NamedTuple):
     rho: float
 
 
+def svd(J: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """Full SVD ``J = U diag(σ) Vᵀ``: ``(U (m, m), σ (min(m, n),) descending, Vᵀ (n, n))``.
+
+    The same LAPACK routine and job as ``np.linalg.svd(J)`` (``gesdd``, all vectors), called
+    directly through SciPy's wrapper, which costs a third to a half of NumPy's call overhead on
+    the 2 × 2 to 6 × 6 Jacobians here (the output is the same to the last bit on this project's
+    machines; the tests check it to 1e-12).
+
+    Raises:
+        np.linalg.LinAlgError: non-finite J, or LAPACK did not converge (as NumPy).
+    """
+    U, sigma, Vt, info = _dgesdd(J)
+    if info != 0 or not math.isfinite(sigma[0]):
+        raise np.linalg.LinAlgError("SVD did not converge")
+    # LAPACK's column-major U, Vᵀ as C-ordered arrays, as NumPy returns them: products with
+    # them then take the same BLAS kernels, and the laws' results the same last bits.
+    return np.ascontiguousarray(U), sigma, np.ascontiguousarray(Vt)
+
+
+def singular_values(J: np.ndarray) -> np.ndarray:
+    """Singular values of J, descending (``np.linalg.svd(J, compute_uv=False)``, through
+    LAPACK's ``gesdd`` directly like :func:`svd`)."""
+    _, sigma, _, info = _dgesdd(J, compute_uv=0)
+    if info != 0 or not math.isfinite(sigma[0]):
+        raise np.linalg.LinAlgError("SVD did not converge")
+    return sigma
+
+
 def _pinv_gains(sigma: np.ndarray, shape: tuple[int, ...]) -> np.ndarray:
     """Moore–Penrose gains 1/σ_i, zero for σ_i <= eps·max(m, n)·σ_1 (NumPy's ``pinv`` cutoff)."""
     if sigma.size == 0:
@@ -68,7 +100,7 @@ def _pinv_gains(sigma: np.ndarray, shape: tuple[int, ...]) -> np.ndarray:
 
 def _solve(J: np.ndarray, a: np.ndarray, damping: Damping, w: np.ndarray | None) -> LawResult:
     """The shared SVD-form solver of the module docstring: one SVD, ρ from σ_min = σ[-1]."""
-    U, sigma, Vt = np.linalg.svd(J)
+    U, sigma, Vt = svd(J)
     m = sigma.shape[0]
     rho = float(damping(float(sigma[-1]))) if callable(damping) else float(damping)
     rho2 = rho * rho

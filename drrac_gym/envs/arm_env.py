@@ -9,6 +9,12 @@ the paper's ideal inner loop) or held for the whole tick (``torque_hold="control
 
 The loop keeps one invariant: whenever control code runs, ``mj_step1`` (positions, velocities,
 mass matrix, bias forces) is up to date for the current state, and ``mj_step2`` integrates.
+
+The tick is written for speed (see the README's Performance section): the MuJoCo arrays it
+touches are NumPy views bound once, the Jacobian, its rotational part and both time derivatives
+fill one buffer so a single matrix–vector product gives ẋ and J̇q̇, the per-tick records are
+collected as the arrays the law returns and stacked once per env step, and the computed torque is
+written straight into ``ctrl``.
 """
 
 from __future__ import annotations
@@ -29,6 +35,7 @@ from drrac_gym.control import (
     LinWuDamping,
     ResolvedAccelerationController,
     as_damping,
+    singular_values,
     task_acceleration,
 )
 from drrac_gym.envs import validation as check
@@ -64,6 +71,35 @@ INSTABILITY_WARNINGS = np.array([int(w) for w in (
     mujoco.mjtWarning.mjWARN_BADQPOS, mujoco.mjtWarning.mjWARN_BADQVEL,
     mujoco.mjtWarning.mjWARN_BADQACC, mujoco.mjtWarning.mjWARN_BADCTRL,
 )])
+#: What ``mj_getState`` records at each tick: time, qpos, qvel (in that order).
+TICK_STATE = int(mujoco.mjtState.mjSTATE_TIME | mujoco.mjtState.mjSTATE_QPOS
+                 | mujoco.mjtState.mjSTATE_QVEL)
+
+
+def _index(indices: np.ndarray) -> slice | np.ndarray:
+    """A slice for a contiguous run of indices (NumPy then returns views, not copies)."""
+    if indices.size and np.array_equal(indices, np.arange(indices[0], indices[0] + indices.size)):
+        return slice(int(indices[0]), int(indices[0]) + indices.size)
+    return indices
+
+
+def _check_joint_motors(model: mujoco.MjModel) -> None:
+    """The tick writes the joint torque τ (nv,) straight into ``ctrl``: actuator i must be a
+    gear-1 motor on the joint of dof i, every dof a hinge or slide."""
+    n = model.nv
+    ok = (
+        model.nu == n and model.njnt == n and np.array_equal(model.jnt_dofadr, np.arange(n))
+        and np.all(model.actuator_trntype == int(mujoco.mjtTrn.mjTRN_JOINT))
+        and np.array_equal(model.actuator_trnid[:, 0], np.arange(n))
+        and np.all(model.actuator_gear[:, 0] == 1.0) and not np.any(model.actuator_gear[:, 1:])
+        and np.all(model.actuator_gaintype == int(mujoco.mjtGain.mjGAIN_FIXED))
+        and np.all(model.actuator_gainprm[:, 0] == 1.0)
+        and np.all(model.actuator_biastype == int(mujoco.mjtBias.mjBIAS_NONE))
+        and np.all(model.actuator_dyntype == int(mujoco.mjtDyn.mjDYN_NONE))
+        and not np.any(model.actuator_ctrllimited)
+    )
+    if not ok:
+        raise ValueError("the arm model needs one unlimited gear-1 motor per joint, in joint order")
 
 
 class ResolvedAccelerationArmEnv(gym.Env, EzPickle):
@@ -167,6 +203,7 @@ class ResolvedAccelerationArmEnv(gym.Env, EzPickle):
         self.ticks_per_step = check.positive_int(
             "ticks_per_step", self.default_ticks_per_step if ticks_per_step is None else ticks_per_step
         )
+        self._rest = range(self.substeps - 1)
         self.torque_hold = check.choice("torque_hold", torque_hold, TORQUE_HOLDS)
         self.action_mode = check.choice("action_mode", action_mode, ACTION_MODES)
         default_scale = {"absolute": 1.0, "goal_offset": self.goal_offset_scale, "delta": self.delta_scale}
@@ -209,19 +246,17 @@ class ResolvedAccelerationArmEnv(gym.Env, EzPickle):
             C=float(np.mean(self.kd)) if self.controller_name == "wampler_leifer" else None,
         )
 
+        _check_joint_motors(self.model)
         n = self.model.nv
         self.n_joints = n
         self._driven = np.asarray(self.driven_joints, dtype=np.intp)
         self._held = np.setdiff1d(np.arange(n), self._driven)
         self._all_driven = self._held.size == 0
+        self._driven_ix, self._held_ix = _index(self._driven), _index(self._held)
         self._site = self.model.site(self.ee_site).id
         self._site_body = int(self.model.site_bodyid[self._site])
         self._base = np.asarray(self.base_position, dtype=float)
-        self._jacp = np.zeros((3, n))
-        self._jacr = np.zeros((3, n))
-        self._jdotp = np.zeros((3, n))
-        self._qdd = np.zeros(n)
-        self._tau = np.zeros(n)
+        self._bind_data()
         self._p_box = self.target_low.size
         self._target_size = self.target_dim or self._p_box
         self._has_quat = self._target_size > self.position_dim
@@ -249,22 +284,49 @@ class ResolvedAccelerationArmEnv(gym.Env, EzPickle):
         self._renderer = None
         self._trail: deque[np.ndarray] = deque(maxlen=TRAIL_LENGTH)
 
+    def _bind_data(self) -> None:
+        """Bind the NumPy views of ``self.data`` that the tick uses (MjData allocates its arrays
+        once, so the views stay valid for the env's life) and the task-state buffers."""
+        d, n, p = self.data, self.n_joints, self.position_dim
+        self._qpos, self._qvel, self._ctrl, self._bias = d.qpos, d.qvel, d.ctrl, d.qfrc_bias
+        self._site_xpos = d.site_xpos[self._site]
+        self._site_xmat = d.site_xmat[self._site]
+        self._ee_pos, self._base_pos = self._site_xpos[:p], self._base[:p]
+        self._warning_counts = d.warning.number
+        self._state_size = mujoco.mj_stateSize(self.model, TICK_STATE)
+        # Rows [J_p; J_r; J̇_p; J̇_r] (J_r only for a pose task): ẋ and J̇q̇ in one product.
+        rows = 3 if self.task_dim == p else 6
+        self._jj = np.zeros((2 * rows, n))
+        self._jac = self._jj[:rows]
+        self._jacp, self._jdotp = self._jj[:3], self._jj[rows: rows + 3]
+        self._jacr = self._jj[3:6] if rows == 6 else None
+        self._jdotr = self._jj[9:12] if rows == 6 else None
+        m = self.task_dim
+        self._jac_task = self._jj[:m, self._driven_ix] if isinstance(self._driven_ix, slice) else None
+        self._xdot_rows, self._jdq_rows = slice(0, m), slice(rows, rows + m)
+
     # ------------------------------------------------------------------ task hooks
     @classmethod
     def _load_model(cls) -> mujoco.MjModel:
         """The compiled MuJoCo model (override to post-process it, e.g. exact inertias)."""
         return mujoco.MjModel.from_xml_path(os.path.join(ASSETS, cls.xml_file))
 
+    def _task_kinematics(self) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+        """Task Jacobian over the driven joints (m, n_driven), task velocity ẋ = J q̇ (m,) and
+        drift J̇q̇ (m,) from ``mj_jacSite`` / ``mj_jacDot`` on the up-to-date data (rotational
+        rows, for a pose task, in MuJoCo's world-frame angular velocity). The returned arrays
+        are views of buffers that the next call overwrites."""
+        m, d = self.model, self.data
+        mujoco.mj_jacSite(m, d, self._jacp, self._jacr, self._site)
+        mujoco.mj_jacDot(m, d, self._jdotp, self._jdotr, self._site_xpos, self._site_body)
+        v = self._jj @ self._qvel
+        jac = self._jac_task if self._jac_task is not None else self._jac[:, self._driven]
+        return jac, v[self._xdot_rows], v[self._jdq_rows]
+
     def _task_state(self) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
         """End-effector task state x (target_dim,: the position, plus the orientation quaternion
-        for a pose task), task Jacobian over the driven joints (m, n_driven), task velocity ẋ (m,)
-        and drift J̇q̇ (m,), all in the base frame, from the up-to-date data."""
-        m, d, p = self.model, self.data, self.position_dim
-        mujoco.mj_jacSite(m, d, self._jacp, None, self._site)
-        mujoco.mj_jacDot(m, d, self._jdotp, None, d.site_xpos[self._site], self._site_body)
-        jac = self._jacp[:p]
-        ee = d.site_xpos[self._site, :p] - self._base[:p]
-        return ee, jac[:, self._driven], jac @ d.qvel, self._jdotp[:p] @ d.qvel
+        for a pose task) in the base frame, and :meth:`_task_kinematics`."""
+        return self._ee_pos - self._base_pos, *self._task_kinematics()
 
     def _task_error(self, ee: np.ndarray, target: np.ndarray) -> np.ndarray:
         return target - ee
@@ -504,105 +566,128 @@ class ResolvedAccelerationArmEnv(gym.Env, EzPickle):
             target = self.target[:p] + self.action_scale * action[:p]
         return np.clip(target, self.target_low, self.target_high)
 
-    def _command(self, target: np.ndarray) -> tuple[np.ndarray, Any]:
-        """One control tick's law output: x (target_dim,) and the LawResult, from the current
-        state."""
-        d = self.data
+    def _command(self, target: np.ndarray) -> tuple[np.ndarray, Any, np.ndarray]:
+        """One control tick's law output from the current state: x (target_dim,), the
+        LawResult, and q̈* over all joints (n,): the law's on the driven joints, the holding PD's
+        on the others."""
         x, jac, xdot, jdq = self._task_state()
         a = task_acceleration(
             self._task_error(x, target), xdot, jdq, self.kp, self.kd, max_speed=self.max_speed,
             speed_rows=slice(0, self.position_dim),
         )
-        result = self.law(jac, a, d.qvel[self._driven] if not self._all_driven else d.qvel)
-        return x, result
+        qvel = self._qvel
+        result = self.law(jac, a, qvel if self._all_driven else qvel[self._driven_ix])
+        if self._all_driven:
+            return x, result, result.qdd
+        qdd = np.empty(self.n_joints)
+        qdd[self._driven_ix] = result.qdd
+        held = self._held_ix
+        qdd[held] = (
+            self.hold_kp * (self._q_hold[held] - self._qpos[held]) - self.hold_kd * qvel[held]
+        )
+        return x, result, qdd
+
+    def _instability_count(self) -> int:
+        """How often MuJoCo has warned of an unstable simulation (``INSTABILITY_WARNINGS``)."""
+        return int(self._warning_counts[INSTABILITY_WARNINGS].sum())
+
+    def _physics(self, qdd: np.ndarray) -> np.ndarray:
+        """Integrate one control tick (``substeps`` physics steps) under the computed torque
+        τ = M(q) q̈* + qfrc_bias (eqs. 3–5) for q̈* (n,), recomputed at every physics step
+        (``torque_hold="physics"``) or held from the first; returns that first τ (n,) [N m]."""
+        m, d, ctrl, bias = self.model, self.data, self._ctrl, self._bias
+        mul_m, step1, step2 = mujoco.mj_mulM, mujoco.mj_step1, mujoco.mj_step2
+        mul_m(m, d, ctrl, qdd)
+        ctrl += bias
+        torque = ctrl.copy()
+        step2(m, d)
+        step1(m, d)
+        if self.torque_hold == "physics":
+            for _ in self._rest:
+                mul_m(m, d, ctrl, qdd)
+                ctrl += bias
+                step2(m, d)
+                step1(m, d)
+        else:
+            for _ in self._rest:
+                step2(m, d)
+                step1(m, d)
+        return torque
 
     def _run_ticks(self, target: np.ndarray) -> tuple[dict[str, np.ndarray], bool]:
-        m, d, n, T = self.model, self.data, self.n_joints, self.ticks_per_step
-        mdim = self.task_dim
-        ticks = {
-            "time": np.empty(T), "ee": np.empty((T, self.position_dim)), "qpos": np.empty((T, n)),
-            "qvel": np.empty((T, n)), "sigma": np.empty((T, mdim)), "sigma_min": np.empty(T),
-            "singular_speed": np.empty((T, mdim)), "degenerate_speed": np.empty(T),
-            "v_min": np.empty((T, len(self._driven))), "qacc": np.empty((T, n)),
-            "rho": np.empty(T), "torque": np.empty((T, n)),
-            "joint_limit": np.zeros((T, n), dtype=bool),
-        }
-        if self._has_quat:
-            ticks["ee_quat"] = np.empty((T, 4))
-        p = self.position_dim
-        limit_type, limit_flags, jnt_dof = self._limit_type, ticks["joint_limit"], m.jnt_dofadr
+        m, d, T = self.model, self.data, self.ticks_per_step
+        qvel = self._qvel
+        states = np.empty((T, self._state_size))
+        xs, results, qdds, torques = [], [], [], []
+        limit_flags = np.zeros((T, self.n_joints), dtype=bool)
+        limit_type, jnt_dof = self._limit_type, m.jnt_dofadr
         mujoco.mj_getState(m, d, self._saved_state, self._state_spec)
-        bad0 = d.warning.number[INSTABILITY_WARNINGS].sum()
-        qdd, tau = self._qdd, self._tau
-        physics = self.torque_hold == "physics"
+        bad0 = self._instability_count()
         failed = False
         k = 0
         for k in range(T):
             try:
-                x, result = self._command(target)
+                x, result, qdd = self._command(target)
             except np.linalg.LinAlgError:
                 failed = True
                 break
-            if self._all_driven:
-                qdd[:] = result.qdd
-            else:
-                qdd[self._driven] = result.qdd
-                qdd[self._held] = (
-                    self.hold_kp * (self._q_hold[self._held] - d.qpos[self._held])
-                    - self.hold_kd * d.qvel[self._held]
-                )
             # A tick that would end above the failure speed (exactly so under the ideal computed
             # torque) fails before MuJoCo integrates it and warns about a huge qacc or ctrl.
-            qd_end = d.qvel + self.control_period * qdd
+            qd_end = qvel + self.control_period * qdd
             if not qd_end @ qd_end < FAILURE_JOINT_SPEED**2:
                 failed = True
                 break
-            qd_driven = d.qvel if self._all_driven else d.qvel[self._driven]
-            speeds = np.abs(result.Vt[:mdim] @ qd_driven)
-            ticks["time"][k] = d.time
-            ticks["ee"][k] = x[:p]
-            if self._has_quat:
-                ticks["ee_quat"][k] = x[p:]
+            mujoco.mj_getState(m, d, states[k], TICK_STATE)
             if d.nefc:
                 rows = d.efc_type[: d.nefc] == limit_type
                 if rows.any():
                     limit_flags[k, jnt_dof[d.efc_id[: d.nefc][rows]]] = True
-            ticks["qpos"][k] = d.qpos
-            ticks["qvel"][k] = d.qvel
-            ticks["sigma"][k] = result.sigma
-            ticks["sigma_min"][k] = result.sigma[-1]
-            ticks["singular_speed"][k] = speeds
-            ticks["degenerate_speed"][k] = speeds[-1]
-            ticks["v_min"][k] = result.Vt[mdim - 1]
-            ticks["qacc"][k] = qdd
-            ticks["rho"][k] = result.rho
-            for s in range(self.substeps):
-                if physics or s == 0:
-                    mujoco.mj_mulM(m, d, tau, qdd)
-                    tau += d.qfrc_bias
-                    d.ctrl[:] = tau
-                    if s == 0:
-                        ticks["torque"][k] = tau
-                mujoco.mj_step2(m, d)
-                mujoco.mj_step1(m, d)
-            qv = d.qvel @ d.qvel
-            warned = d.warning.number[INSTABILITY_WARNINGS].sum() != bad0
-            if not qv < FAILURE_JOINT_SPEED**2 or warned:
+            xs.append(x)
+            results.append(result)
+            qdds.append(qdd)
+            torques.append(self._physics(qdd))
+            if not qvel @ qvel < FAILURE_JOINT_SPEED**2 or self._instability_count() != bad0:
                 failed = True
                 break
+        else:
+            k = T
         if failed:
             mujoco.mj_setState(m, d, self._saved_state, self._state_spec)
-            d.ctrl[:] = 0.0
+            self._ctrl[:] = 0.0
             mujoco.mj_forward(m, d)
-            ticks = {key: value[:k] for key, value in ticks.items()}
-        return ticks, failed
+        return self._tick_arrays(k, states, xs, results, qdds, torques, limit_flags), failed
+
+    def _tick_arrays(
+        self, k: int, states: np.ndarray, xs: list, results: list, qdds: list, torques: list,
+        limit_flags: np.ndarray,
+    ) -> dict[str, np.ndarray]:
+        """``info["ticks"]`` of the first ``k`` ticks, stacked from the per-tick records."""
+        n, p, mdim, nq = self.n_joints, self.position_dim, self.task_dim, self.model.nq
+        nd = self._driven.size
+        state = states[:k]
+        x = np.array(xs[:k]).reshape(k, self._target_size)
+        sigma = np.array([r.sigma for r in results[:k]]).reshape(k, mdim)
+        vt = np.array([r.Vt for r in results[:k]]).reshape(k, nd, nd)
+        qvel = state[:, 1 + nq:]
+        speeds = np.abs(np.matmul(vt[:, :mdim], qvel[:, self._driven_ix, None])[:, :, 0])
+        ticks = {
+            "time": state[:, 0], "ee": x[:, :p], "qpos": state[:, 1: 1 + nq], "qvel": qvel,
+            "sigma": sigma, "sigma_min": sigma[:, -1], "singular_speed": speeds,
+            "degenerate_speed": speeds[:, -1], "v_min": vt[:, mdim - 1],
+            "qacc": np.array(qdds[:k]).reshape(k, n),
+            "rho": np.array([r.rho for r in results[:k]], dtype=float),
+            "torque": np.array(torques[:k]).reshape(k, n), "joint_limit": limit_flags[:k],
+        }
+        if self._has_quat:
+            ticks["ee_quat"] = x[:, p:]
+        return ticks
 
     def _observe(
         self, numerical_failure: bool
     ) -> tuple[np.ndarray | dict[str, np.ndarray], dict[str, Any]]:
         d = self.data
         x, jac, _, _ = self._task_state()
-        sigma = np.linalg.svd(jac, compute_uv=False)
+        sigma = singular_values(jac)
         p = self.position_dim
         ee = x[:p]
         goal_pos = self.goal[:p]

@@ -391,21 +391,14 @@ class Puma560PoseEnv(_Puma560Env):
             **self._ezpickle_kwargs, "orientation_error": orientation_error,
             "rotation_scale": rotation_scale,
         }
-        self._jacr_dot = np.zeros((3, self.n_joints))
-        self._jac6 = np.zeros((6, self.n_joints))
         self._quat = np.zeros(4)
 
     # ------------------------------------------------------------------ task hooks
     def _task_state(self) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
-        m, d, s = self.model, self.data, self._site
-        jac = self._jac6
-        mujoco.mj_jacSite(m, d, jac[:3], jac[3:], s)
-        mujoco.mj_jacDot(m, d, self._jdotp, self._jacr_dot, d.site_xpos[s], self._site_body)
-        mujoco.mju_mat2Quat(self._quat, d.site_xmat[s])
+        mujoco.mju_mat2Quat(self._quat, self._site_xmat)
         quat = -self._quat if self._quat[0] < 0.0 else self._quat
-        x = np.concatenate([d.site_xpos[s] - self._base, quat])
-        jdq = np.concatenate([self._jdotp @ d.qvel, self._jacr_dot @ d.qvel])
-        return x, jac.copy(), jac @ d.qvel, jdq
+        x = np.concatenate([self._site_xpos - self._base, quat])
+        return x, *self._task_kinematics()
 
     def _task_error(self, x: np.ndarray, target: np.ndarray) -> np.ndarray:
         return np.concatenate(

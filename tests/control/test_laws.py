@@ -9,6 +9,7 @@ from drrac_gym.control import (
     damped_pinv,
     darac_acceleration,
     drrac_acceleration,
+    laws,
     lyapunov_function,
     rac_acceleration,
     wampler_leifer_acceleration,
@@ -147,17 +148,17 @@ def test_result_carries_the_svd_and_schedule_value():
 def test_one_svd_and_one_schedule_call(monkeypatch):
     J, _, a, qd = case("near_rho")
     calls = {"svd": 0, "schedule": []}
-    svd = np.linalg.svd
+    gesdd = laws._dgesdd
 
     def counting_svd(*args, **kwargs):
         calls["svd"] += 1
-        return svd(*args, **kwargs)
+        return gesdd(*args, **kwargs)
 
     def schedule(sigma_min):
         calls["schedule"].append(sigma_min)
         return RHO
 
-    monkeypatch.setattr(np.linalg, "svd", counting_svd)
+    monkeypatch.setattr(laws, "_dgesdd", counting_svd)
     res = drrac_acceleration(J, a, qd, schedule, DT)
     assert calls["svd"] == 1
     assert calls["schedule"] == [res.sigma[-1]]
@@ -333,3 +334,76 @@ def test_darac_lyapunov_rate_vanishes_along_null_direction_at_singularity():
     assert numerical_lyapunov_rate("drrac", q, qd, target) == pytest.approx(
         -(RHO**2) / DT * qd @ qd, rel=1e-5
     )
+
+
+# ---------------------------------------------------------------------------- fast paths
+def plain_law(J, a, rho, w):
+    """Reference: eq. (26) written out with NumPy's SVD (the laws' shared SVD form), rho > 0."""
+    U, s, Vt = np.linalg.svd(J)
+    m, n = J.shape
+    s_full = np.r_[s, np.zeros(n - m)]
+    gain = np.r_[s / (s**2 + rho**2), np.zeros(n - m)]
+    removal = rho**2 / (s_full**2 + rho**2)
+    return Vt.T @ (gain * np.r_[U.T @ a, np.zeros(n - m)] - removal * (Vt @ w))
+
+
+def random_jacobian(rng, m, n, smallest):
+    """Random J (m, n) with singular values in [0.1, 2] and the smallest one set."""
+    sigma = np.sort(rng.uniform(0.1, 2.0, m))[::-1]
+    sigma[-1] = smallest
+    return build_jacobian(sigma, n, rng)[0]
+
+
+SHAPES = [(2, 2), (3, 3), (6, 6), (2, 3)]
+SMALLEST = [0.5, 1e-3, 1e-9, 0.0]
+
+
+@pytest.mark.parametrize("shape", SHAPES)
+@pytest.mark.parametrize("smallest", SMALLEST)
+def test_svd_agrees_with_numpy(shape, smallest):
+    rng = np.random.default_rng(7)
+    for _ in range(20):
+        J = random_jacobian(rng, *shape, smallest)
+        U, s, Vt = laws.svd(J)
+        U0, s0, _ = np.linalg.svd(J)
+        np.testing.assert_allclose(s, s0, rtol=0, atol=1e-12)
+        np.testing.assert_allclose(laws.singular_values(J), s0, rtol=0, atol=1e-12)
+        np.testing.assert_allclose((U * s) @ Vt[: shape[0]], J, rtol=0, atol=1e-12)
+        np.testing.assert_allclose(Vt @ Vt.T, np.eye(shape[1]), rtol=0, atol=1e-12)
+        # C order, as NumPy returns them: products with U and Vᵀ then take NumPy's kernels.
+        assert U.flags.c_contiguous and Vt.flags.c_contiguous
+        if smallest > 0.0:  # distinct singular values: the vectors are unique up to sign
+            np.testing.assert_allclose(np.abs(U.T @ U0), np.eye(shape[0]), atol=1e-9)
+
+
+@pytest.mark.parametrize("bad", [np.nan, np.inf])
+@pytest.mark.parametrize("fn", [laws.svd, laws.singular_values])
+def test_svd_of_a_non_finite_jacobian_raises(fn, bad):
+    with pytest.raises(np.linalg.LinAlgError):
+        fn(np.array([[1.0, bad], [0.0, 1.0]]))
+
+
+@pytest.mark.parametrize("shape", SHAPES)
+@pytest.mark.parametrize("smallest", SMALLEST)
+def test_laws_agree_with_the_plain_svd_form(shape, smallest):
+    """DARAC, DRRAC and Wampler–Leifer through the fast SVD against eq. (26) with NumPy's SVD,
+    on random states including singular ones; RAC against NumPy's pinv."""
+    rng = np.random.default_rng(11)
+    m, n = shape
+    for _ in range(20):
+        J = random_jacobian(rng, m, n, smallest)
+        a, qd = rng.standard_normal(m) * 10.0, rng.standard_normal(n)
+        rho = LinWuDamping()(np.linalg.svd(J, compute_uv=False)[-1])
+        if rho > 0.0:
+            cases = [
+                (darac_acceleration(J, a, LinWuDamping()), np.zeros(n)),
+                (drrac_acceleration(J, a, qd, LinWuDamping(), DT), qd / DT),
+                (wampler_leifer_acceleration(J, a, qd, LinWuDamping(), 20.0), 20.0 * qd),
+            ]
+            for result, w in cases:  # |q̈*| <= |a|·max σ/(σ² + ρ²) + |w|
+                scale = np.linalg.norm(a) / max(2.0 * rho, smallest) + np.linalg.norm(w)
+                np.testing.assert_allclose(result.qdd, plain_law(J, a, rho, w), rtol=0,
+                                           atol=1e-10 * scale)
+        if smallest > 1e-6:
+            np.testing.assert_allclose(rac_acceleration(J, a).qdd, np.linalg.pinv(J) @ a,
+                                       rtol=0, atol=1e-10 * np.linalg.norm(a) / smallest)

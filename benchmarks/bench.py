@@ -1,0 +1,345 @@
+"""drrac-gym performance in one run: env throughput against bare MuJoCo, and scaling over cores.
+
+    python benchmarks/bench.py [--reps 5] [--steps 300] [--env ID ...] [--no-scaling]
+
+Table 1, per env × controller (``drrac``, ``darac``, ``rac``), and Gymnasium's ``Reacher-v5``:
+
+- env steps/s and real-time factor (simulated s per wall s) of ``env.step`` alone (resets are
+  not timed);
+- µs per control tick, split into *law* (task state, a*, the law's SVD and q̈*: the env's
+  ``_command``), *computed torque* (the Python side of the physics steps: ``mj_mulM``, the bias
+  add, the calls), *physics* (MuJoCo's own time for the tick's physics steps, from
+  ``mj_step(m, d, nstep)``, which runs them in C) and *bookkeeping* (the rest: tick records,
+  observation, reward, action parsing, Gymnasium's wrappers, per tick);
+- bare: a Python loop of ``mj_step`` on the same model and physics timestep with the torque held
+  constant (the holding torque of the start state), in µs per simulated ms;
+- overhead ratio = env wall time per simulated second ÷ bare wall time per simulated second.
+  Each repetition times the env and then its bare loop back to back, and the ratio is taken
+  within the pair, so load from other processes cancels to first order.
+
+Every figure is the median over ``--reps`` repetitions; ``±`` gives half the min–max spread.
+
+Workload: each episode starts at a fixed joint configuration A (reset option ``q0``) and the
+policy commands, in ``"absolute"`` mode, the end-effector pose of a second configuration B for
+``SWITCH`` steps, then A's again, and so on: real motion, reversing every second or so, with
+every law. A and B are chosen far from the singularities so that RAC (undamped, which blows up
+near them) runs the same workload without a numerical failure; the table reports the smallest
+σ_min met and the number of failures (0 expected).
+
+Table 2, scaling with 1 and 2 processes (throughput ratio, target >= 1.8 on 2 cores):
+``gym.make_vec(..., vectorization_mode="async")``, Stable-Baselines3's ``SubprocVecEnv`` (random
+actions, total env steps/s after a warm-up), and ``drrac-gym evaluate --workers 1`` vs ``2``
+(wall time including the spawn start-up; the episode rows must be identical).
+"""
+
+from __future__ import annotations
+
+import argparse
+import os
+import platform
+import statistics
+import sys
+import time
+from collections.abc import Callable, Sequence
+from dataclasses import dataclass
+
+import gymnasium as gym
+import mujoco
+import numpy as np
+from tabulate import tabulate
+
+import drrac_gym  # noqa: F401 (registers the envs)
+
+CONTROLLERS = ("drrac", "darac", "rac")
+#: Env steps between switches of the commanded configuration.
+SWITCH = 25
+#: Start configuration A and target configuration B (rad) per env.
+CONFIGS: dict[str, tuple[tuple[float, ...], tuple[float, ...]]] = {
+    "drrac_gym/TwoLink-v0": ((0.3, 1.4), (1.0, 0.9)),
+    "drrac_gym/Puma560Position-v0": (
+        (-0.37, 1.70, -2.19, 0.3, 0.49, 0.37), (0.0, 1.45, -1.9, 0.3, 0.49, 0.37)),
+    "drrac_gym/Puma560Pose-v0": (
+        (-0.37, 1.70, -2.19, 0.3, 0.49, 0.37), (0.0, 1.45, -1.9, 0.6, 0.8, 0.1)),
+}
+
+
+def median_spread(values: Sequence[float]) -> tuple[float, float]:
+    return statistics.median(values), 0.5 * (max(values) - min(values))
+
+
+def fmt(values: Sequence[float], digits: int = 0) -> str:
+    mid, half = median_spread(values)
+    if digits == 0:
+        return f"{mid:,.0f} ± {half:,.0f}"
+    return f"{mid:.{digits}f} ± {half:.{digits}f}"
+
+
+# ---------------------------------------------------------------------------- bare MuJoCo
+def bare_seconds_per_sim_second(model: mujoco.MjModel, qpos: np.ndarray, steps: int) -> float:
+    """Wall s per simulated s of a Python loop of ``mj_step`` from ``qpos`` at rest, the torque
+    held at the start's holding torque (actuators are joint motors here)."""
+    data = mujoco.MjData(model)
+    data.qpos[:] = qpos
+    mujoco.mj_forward(model, data)
+    data.ctrl[:] = data.qfrc_bias[: model.nu] if model.nu == model.nv else 0.0
+    step = mujoco.mj_step
+    start = time.perf_counter()
+    for _ in range(steps):
+        step(model, data)
+    return (time.perf_counter() - start) / (steps * model.opt.timestep)
+
+
+def mujoco_step_us(model: mujoco.MjModel, qpos: np.ndarray, steps: int) -> float:
+    """MuJoCo's own µs per physics step (``mj_step`` with ``nstep``: the loop runs in C)."""
+    data = mujoco.MjData(model)
+    data.qpos[:] = qpos
+    mujoco.mj_forward(model, data)
+    data.ctrl[:] = data.qfrc_bias[: model.nu] if model.nu == model.nv else 0.0
+    start = time.perf_counter()
+    mujoco.mj_step(model, data, nstep=steps)
+    return (time.perf_counter() - start) / steps * 1e6
+
+
+# ---------------------------------------------------------------------------- env rollouts
+@dataclass
+class Run:
+    wall: float  # s in env.step
+    steps: int
+    sim: float  # simulated s
+    failures: int
+    min_sigma: float
+
+
+class Timer:
+    """Times a method of one env instance (an instance attribute shadowing it) until removed."""
+
+    def __init__(self, obj: object, name: str) -> None:
+        self.total, self.calls, self._obj, self._name = 0.0, 0, obj, name
+        inner = getattr(obj, name)
+
+        def timed(*args, **kwargs):
+            t0 = time.perf_counter()
+            out = inner(*args, **kwargs)
+            self.total += time.perf_counter() - t0
+            self.calls += 1
+            return out
+
+        setattr(obj, name, timed)
+
+    def remove(self) -> float:
+        """Stop timing; returns µs per call."""
+        delattr(self._obj, self._name)
+        return self.total / self.calls * 1e6
+
+
+def make_workload(env_id: str, controller: str) -> tuple[gym.Env, dict, list[np.ndarray]]:
+    env = gym.make(env_id, controller=controller)
+    base = env.unwrapped
+    qa, qb = (np.asarray(q, dtype=float) for q in CONFIGS[env_id])
+    actions = []
+    for q in (qb, qa):
+        base.reset(options={"q0": q})
+        x = base._task_state()[0]
+        actions.append(base.action_from_target(x))
+    return env, {"q0": qa}, actions
+
+
+def rollout(env: gym.Env, options: dict, actions: list[np.ndarray], steps: int) -> Run:
+    base = env.unwrapped
+    env.reset(seed=0, options=options)
+    wall, failures, min_sigma, t = 0.0, 0, np.inf, 0
+    for i in range(steps):
+        action = actions[(t // SWITCH) % 2]
+        t0 = time.perf_counter()
+        _, _, terminated, truncated, info = env.step(action)
+        wall += time.perf_counter() - t0
+        t += 1
+        failures += info["numerical_failure"]
+        if info["ticks"]["sigma_min"].size:
+            min_sigma = min(min_sigma, float(info["ticks"]["sigma_min"].min()))
+        if terminated or truncated:
+            env.reset(options=options)
+            t = 0
+        del i
+    return Run(wall, steps, steps * base.dt, failures, min_sigma)
+
+
+def split_us(env: gym.Env, options: dict, actions: list[np.ndarray], steps: int,
+             physics_step_us: float) -> tuple[float, float, float, float]:
+    """(law, computed torque, physics, bookkeeping) µs per tick, from a rollout that times the
+    env's ``_command`` (the law) and ``_physics`` (computed torque + physics); physics is
+    MuJoCo's own time per step × substeps, bookkeeping the rest of the rollout's time."""
+    base = env.unwrapped
+    law, loop = Timer(base, "_command"), Timer(base, "_physics")
+    run = rollout(env, options, actions, steps)
+    law_us, loop_us = law.remove(), loop.remove()
+    physics_us = physics_step_us * base.substeps
+    tick_us = run.wall / (steps * base.ticks_per_step) * 1e6
+    return law_us, loop_us - physics_us, physics_us, tick_us - law_us - loop_us
+
+
+def env_table(env_ids: Sequence[str], reps: int, steps: int) -> list[list[str]]:
+    rows = []
+    for env_id in env_ids:
+        qa = np.asarray(CONFIGS[env_id][0])
+        for controller in CONTROLLERS:
+            env, options, actions = make_workload(env_id, controller)
+            base = env.unwrapped
+            physics_steps = steps * base.ticks_per_step * base.substeps
+            rollout(env, options, actions, 20)  # warm-up
+            runs, ratios, bare, splits = [], [], [], []
+            for _ in range(reps):
+                run = rollout(env, options, actions, steps)
+                b = bare_seconds_per_sim_second(base.model, qa, physics_steps)
+                step_us = mujoco_step_us(base.model, qa, physics_steps)
+                splits.append(split_us(env, options, actions, steps, step_us))
+                runs.append(run)
+                bare.append(b)
+                ratios.append(run.wall / run.sim / b)
+            env.close()
+            tick_us = [r.wall / (r.steps * base.ticks_per_step) * 1e6 for r in runs]
+            rows.append([
+                env_id.split("/")[-1], controller,
+                fmt([r.steps / r.wall for r in runs]), fmt([r.sim / r.wall for r in runs], 1),
+                fmt(tick_us, 1), *(f"{statistics.median(part):.1f}" for part in zip(*splits)),
+                fmt([b * 1e3 for b in bare], 2), fmt(ratios, 2),
+                sum(r.failures for r in runs), f"{min(r.min_sigma for r in runs):.3f}",
+            ])
+    return rows
+
+
+def reacher_row(reps: int, steps: int) -> list[str]:
+    env = gym.make("Reacher-v5")
+    base = env.unwrapped
+    rng = np.random.default_rng(0)
+    actions = rng.uniform(-1.0, 1.0, size=(steps, env.action_space.shape[0])).astype(np.float32)
+    env.reset(seed=0)
+    qpos = base.data.qpos.copy()
+    runs, bare, ratios = [], [], []
+    for _ in range(reps):
+        wall = 0.0
+        for a in actions:
+            t0 = time.perf_counter()
+            out = env.step(a)
+            wall += time.perf_counter() - t0
+            if out[2] or out[3]:
+                env.reset()
+        b = bare_seconds_per_sim_second(base.model, qpos, steps * base.frame_skip)
+        runs.append((steps / wall, steps * base.dt / wall))
+        bare.append(b)
+        ratios.append(wall / (steps * base.dt) / b)
+    step_us = mujoco_step_us(base.model, qpos, 20000)
+    tick_us = statistics.median(1e6 / r[0] for r in runs)
+    env.close()
+    return ["Reacher-v5 (Gymnasium)", "(torque policy)", fmt([r[0] for r in runs]),
+            fmt([r[1] for r in runs], 1), f"{tick_us:.1f}", "–", "–",
+            f"{step_us * base.frame_skip:.1f}", "–", fmt([b * 1e3 for b in bare], 2),
+            fmt(ratios, 2), "–", "–"]
+
+
+# ---------------------------------------------------------------------------- scaling
+def vec_throughput(make: Callable[[int], object], n_envs: int, actions: list[np.ndarray],
+                   steps: int, reps: int) -> list[float]:
+    """Total env steps/s of a vectorised env with ``n_envs`` worker processes, every env
+    commanded the workload's targets (from its own seeded start)."""
+    vec = make(n_envs)
+    batches = [np.tile(a, (n_envs, 1)) for a in actions]
+    vec.reset(seed=0) if hasattr(vec, "single_action_space") else vec.reset()
+    out = []
+    for rep in range(reps + 1):
+        start = time.perf_counter()
+        for t in range(steps):
+            vec.step(batches[(t // SWITCH) % 2])
+        if rep:  # the first pass is a warm-up
+            out.append(n_envs * steps / (time.perf_counter() - start))
+    vec.close()
+    return out
+
+
+#: Env settings of the vectorised runs: the speed limit keeps DRRAC's sampled starts clear of
+#: numerical failures, whose shorter ``info["ticks"]`` arrays Gymnasium's vector envs cannot
+#: stack (they assume one shape per info array).
+VEC_KWARGS = {"max_speed": 0.5}
+
+
+def make_gym_async(env_id: str) -> Callable[[int], object]:
+    return lambda n: gym.make_vec(env_id, num_envs=n, vectorization_mode="async", **VEC_KWARGS)
+
+
+def make_sb3_subproc(env_id: str) -> Callable[[int], object]:
+    from stable_baselines3.common.env_util import make_vec_env
+    from stable_baselines3.common.vec_env import SubprocVecEnv
+
+    return lambda n: make_vec_env(env_id, n_envs=n, vec_env_cls=SubprocVecEnv,
+                                  env_kwargs=VEC_KWARGS)
+
+
+def evaluate_walls(env_id: str, episodes: int, reps: int) -> tuple[list[float], list[float], bool]:
+    from drrac_gym.evaluation import EvalConfig, evaluate
+
+    walls: dict[int, list[float]] = {1: [], 2: []}
+    reference, identical = None, True
+    for _ in range(reps):
+        for workers in (1, 2):
+            config = EvalConfig(env_id=env_id, episodes=episodes, workers=workers)
+            start = time.perf_counter()
+            rows = evaluate(config)
+            walls[workers].append(time.perf_counter() - start)
+            reference = rows if reference is None else reference
+            identical &= rows == reference
+    return walls[1], walls[2], identical
+
+
+def scaling_table(env_id: str, reps: int, steps: int, episodes: int) -> list[list[str]]:
+    rows = []
+    env, _, actions = make_workload(env_id, "drrac")
+    env.close()
+    for label, make in (("gym.make_vec async", make_gym_async(env_id)),
+                        ("SB3 SubprocVecEnv", make_sb3_subproc(env_id))):
+        one = vec_throughput(make, 1, actions, steps, reps)
+        two = vec_throughput(make, 2, actions, steps, reps)
+        rows.append([label, "env steps/s", fmt(one), fmt(two),
+                     fmt([b / a for a, b in zip(one, two)], 2), ""])
+    w1, w2, identical = evaluate_walls(env_id, episodes, reps)
+    rows.append([f"drrac-gym evaluate ({6 * episodes} episodes)", "wall s", fmt(w1, 2),
+                 fmt(w2, 2), fmt([a / b for a, b in zip(w1, w2)], 2),
+                 "rows identical" if identical else "ROWS DIFFER"])
+    return rows
+
+
+def machine() -> str:
+    load = os.getloadavg()
+    return (f"{platform.processor() or platform.machine()}, {os.cpu_count()} CPUs, Python "
+            f"{platform.python_version()}, MuJoCo {mujoco.__version__}, NumPy {np.__version__}, "
+            f"Gymnasium {gym.__version__}; load average {load[0]:.1f} / {load[1]:.1f} / "
+            f"{load[2]:.1f} (1 / 5 / 15 min)")
+
+
+def main(argv: Sequence[str] | None = None) -> None:
+    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    parser.add_argument("--reps", type=int, default=5, help="repetitions (median, spread)")
+    parser.add_argument("--steps", type=int, default=300, help="env steps per repetition")
+    parser.add_argument("--env", nargs="+", default=list(CONFIGS), choices=list(CONFIGS))
+    parser.add_argument("--no-scaling", action="store_true", help="skip table 2")
+    parser.add_argument("--scaling-env", default="drrac_gym/TwoLink-v0", choices=list(CONFIGS))
+    parser.add_argument("--episodes", type=int, default=8, help="evaluate: episodes per pair")
+    args = parser.parse_args(argv)
+    print(f"command: python benchmarks/bench.py {' '.join(sys.argv[1:])}".rstrip())
+    print(f"machine: {machine()}\n")
+    rows = env_table(args.env, args.reps, args.steps)
+    rows.append(reacher_row(args.reps, args.steps))
+    print(tabulate(rows, tablefmt="github", headers=(
+        "env", "controller", "env steps/s", "real-time factor", "µs/tick", "law",
+        "computed torque", "physics", "bookkeeping", "bare µs per sim ms", "overhead ratio",
+        "failures", "min σ_min")))
+    if not args.no_scaling:
+        print(f"\nscaling, {args.scaling_env} ({VEC_KWARGS} for the vectorised envs), "
+              "1 vs 2 processes:\n")
+        print(tabulate(scaling_table(args.scaling_env, args.reps, args.steps, args.episodes),
+                       tablefmt="github",
+                       headers=("runner", "unit", "1 process", "2 processes", "ratio", "")))
+    print(f"\nmachine at the end: {machine()}")
+
+
+if __name__ == "__main__":
+    main()
