@@ -41,7 +41,6 @@ import statistics
 import sys
 import time
 from collections.abc import Callable, Sequence
-from dataclasses import dataclass
 
 import gymnasium as gym
 import mujoco
@@ -75,41 +74,32 @@ def fmt(values: Sequence[float], digits: int = 0) -> str:
 
 
 # ---------------------------------------------------------------------------- bare MuJoCo
-def bare_seconds_per_sim_second(model: mujoco.MjModel, qpos: np.ndarray, steps: int) -> float:
-    """Wall s per simulated s of a Python loop of ``mj_step`` from ``qpos`` at rest, the torque
-    held at the start's holding torque (actuators are joint motors here)."""
-    data = mujoco.MjData(model)
-    data.qpos[:] = qpos
-    mujoco.mj_forward(model, data)
-    data.ctrl[:] = data.qfrc_bias[: model.nu] if model.nu == model.nv else 0.0
-    step = mujoco.mj_step
-    start = time.perf_counter()
-    for _ in range(steps):
-        step(model, data)
-    return (time.perf_counter() - start) / (steps * model.opt.timestep)
+class BareLoop:
+    """Bare MuJoCo on ``model`` from ``qpos`` at rest, the torque held at the start's holding
+    torque (the actuators are joint motors here; Reacher's are left at zero)."""
 
+    def __init__(self, model: mujoco.MjModel, qpos: np.ndarray) -> None:
+        self.model, self.data = model, mujoco.MjData(model)
+        self.data.qpos[: qpos.size] = qpos
+        mujoco.mj_forward(model, self.data)
+        self.data.ctrl[:] = self.data.qfrc_bias if model.nu == model.nv else 0.0
 
-def mujoco_step_us(model: mujoco.MjModel, qpos: np.ndarray, steps: int) -> float:
-    """MuJoCo's own µs per physics step (``mj_step`` with ``nstep``: the loop runs in C)."""
-    data = mujoco.MjData(model)
-    data.qpos[:] = qpos
-    mujoco.mj_forward(model, data)
-    data.ctrl[:] = data.qfrc_bias[: model.nu] if model.nu == model.nv else 0.0
-    start = time.perf_counter()
-    mujoco.mj_step(model, data, nstep=steps)
-    return (time.perf_counter() - start) / steps * 1e6
+    def python_loop(self, steps: int) -> float:
+        """Wall s of a Python loop of ``mj_step``."""
+        m, d, step = self.model, self.data, mujoco.mj_step
+        start = time.perf_counter()
+        for _ in range(steps):
+            step(m, d)
+        return time.perf_counter() - start
+
+    def in_c(self, steps: int) -> float:
+        """Wall s of ``mj_step(m, d, nstep)``: MuJoCo's own time, the loop in C."""
+        start = time.perf_counter()
+        mujoco.mj_step(self.model, self.data, nstep=steps)
+        return time.perf_counter() - start
 
 
 # ---------------------------------------------------------------------------- env rollouts
-@dataclass
-class Run:
-    wall: float  # s in env.step
-    steps: int
-    sim: float  # simulated s
-    failures: int
-    min_sigma: float
-
-
 class Timer:
     """Times a method of one env instance (an instance attribute shadowing it) until removed."""
 
@@ -126,115 +116,124 @@ class Timer:
 
         setattr(obj, name, timed)
 
-    def remove(self) -> float:
-        """Stop timing; returns µs per call."""
+    def remove(self) -> None:
         delattr(self._obj, self._name)
-        return self.total / self.calls * 1e6
 
 
-def make_workload(env_id: str, controller: str) -> tuple[gym.Env, dict, list[np.ndarray]]:
-    env = gym.make(env_id, controller=controller)
-    base = env.unwrapped
-    qa, qb = (np.asarray(q, dtype=float) for q in CONFIGS[env_id])
-    actions = []
-    for q in (qb, qa):
-        base.reset(options={"q0": q})
-        x = base._task_state()[0]
-        actions.append(base.action_from_target(x))
-    return env, {"q0": qa}, actions
+class Workload:
+    """An env under the A/B target workload of the module docstring, stepped in chunks."""
+
+    def __init__(self, env_id: str, controller: str, **env_kwargs) -> None:
+        self.env = gym.make(env_id, controller=controller, **env_kwargs)
+        self.base = base = self.env.unwrapped
+        qa, qb = (np.asarray(q, dtype=float) for q in CONFIGS[env_id])
+        self.actions = []
+        for q in (qb, qa):
+            base.reset(options={"q0": q})
+            self.actions.append(base.action_from_target(base._task_state()[0]))
+        self.options = {"q0": qa}
+        self.env.reset(seed=0, options=self.options)
+        self.t, self.failures, self.min_sigma = 0, 0, np.inf
+
+    def run(self, steps: int) -> float:
+        """Wall s spent in ``env.step`` over ``steps`` steps (resets are not timed)."""
+        wall = 0.0
+        for _ in range(steps):
+            action = self.actions[(self.t // SWITCH) % 2]
+            t0 = time.perf_counter()
+            _, _, terminated, truncated, info = self.env.step(action)
+            wall += time.perf_counter() - t0
+            self.t += 1
+            self.failures += info["numerical_failure"]
+            if info["ticks"]["sigma_min"].size:
+                self.min_sigma = min(self.min_sigma, float(info["ticks"]["sigma_min"].min()))
+            if terminated or truncated:
+                self.env.reset(options=self.options)
+                self.t = 0
+        return wall
+
+    def run_timed(self, steps: int, timers: dict[str, float]) -> float:
+        """:meth:`run`, adding the time spent in the env's ``_command`` (law) and ``_physics``
+        (computed torque + physics) to ``timers``."""
+        law, loop = Timer(self.base, "_command"), Timer(self.base, "_physics")
+        wall = self.run(steps)
+        law.remove()
+        loop.remove()
+        timers["law"] += law.total
+        timers["loop"] += loop.total
+        return wall
 
 
-def rollout(env: gym.Env, options: dict, actions: list[np.ndarray], steps: int) -> Run:
-    base = env.unwrapped
-    env.reset(seed=0, options=options)
-    wall, failures, min_sigma, t = 0.0, 0, np.inf, 0
-    for i in range(steps):
-        action = actions[(t // SWITCH) % 2]
-        t0 = time.perf_counter()
-        _, _, terminated, truncated, info = env.step(action)
-        wall += time.perf_counter() - t0
-        t += 1
-        failures += info["numerical_failure"]
-        if info["ticks"]["sigma_min"].size:
-            min_sigma = min(min_sigma, float(info["ticks"]["sigma_min"].min()))
-        if terminated or truncated:
-            env.reset(options=options)
-            t = 0
-        del i
-    return Run(wall, steps, steps * base.dt, failures, min_sigma)
+#: Chunks per repetition: env and bare loop alternate at this grain.
+CHUNKS = 10
 
 
-def split_us(env: gym.Env, options: dict, actions: list[np.ndarray], steps: int,
-             physics_step_us: float) -> tuple[float, float, float, float]:
-    """(law, computed torque, physics, bookkeeping) µs per tick, from a rollout that times the
-    env's ``_command`` (the law) and ``_physics`` (computed torque + physics); physics is
-    MuJoCo's own time per step × substeps, bookkeeping the rest of the rollout's time."""
-    base = env.unwrapped
-    law, loop = Timer(base, "_command"), Timer(base, "_physics")
-    run = rollout(env, options, actions, steps)
-    law_us, loop_us = law.remove(), loop.remove()
-    physics_us = physics_step_us * base.substeps
-    tick_us = run.wall / (steps * base.ticks_per_step) * 1e6
-    return law_us, loop_us - physics_us, physics_us, tick_us - law_us - loop_us
+def env_row(env_id: str, controller: str, reps: int, steps: int) -> list:
+    work = Workload(env_id, controller)
+    base = work.base
+    bare = BareLoop(base.model, np.asarray(CONFIGS[env_id][0]))
+    chunk = max(1, steps // CHUNKS)
+    physics_steps = chunk * base.ticks_per_step * base.substeps
+    ticks = CHUNKS * chunk * base.ticks_per_step
+    split = hasattr(base, "_physics")  # (the split needs the tick's two phases)
+    work.run(20)  # warm-up
+    rates, ratios, bare_us, parts = [], [], [], []
+    for _ in range(reps):
+        wall = wall_bare = wall_c = wall_timed = 0.0
+        timers = {"law": 0.0, "loop": 0.0}
+        for _ in range(CHUNKS):
+            wall += work.run(chunk)
+            wall_bare += bare.python_loop(physics_steps)
+            wall_c += bare.in_c(physics_steps)
+            if split:
+                wall_timed += work.run_timed(chunk, timers)
+        sim = CHUNKS * chunk * base.dt
+        rates.append(CHUNKS * chunk / wall)
+        ratios.append(wall / wall_bare)  # same simulated time
+        bare_us.append(wall_bare / sim * 1e3)
+        if split:
+            physics = wall_c / ticks
+            parts.append([timers["law"] / ticks, timers["loop"] / ticks - physics, physics,
+                          (wall_timed - timers["law"] - timers["loop"]) / ticks])
+    work.env.close()
+    tick_us = [1e6 / (r * base.ticks_per_step) for r in rates]
+    split_cols = ([f"{statistics.median(p) * 1e6:.1f}" for p in zip(*parts)] if split
+                  else ["–"] * 4)
+    return [env_id.split("/")[-1], controller, fmt(rates), fmt([r * base.dt for r in rates], 1),
+            fmt(tick_us, 1), *split_cols, fmt(bare_us, 2), fmt(ratios, 2), work.failures,
+            f"{work.min_sigma:.3f}"]
 
 
-def env_table(env_ids: Sequence[str], reps: int, steps: int) -> list[list[str]]:
-    rows = []
-    for env_id in env_ids:
-        qa = np.asarray(CONFIGS[env_id][0])
-        for controller in CONTROLLERS:
-            env, options, actions = make_workload(env_id, controller)
-            base = env.unwrapped
-            physics_steps = steps * base.ticks_per_step * base.substeps
-            rollout(env, options, actions, 20)  # warm-up
-            runs, ratios, bare, splits = [], [], [], []
-            for _ in range(reps):
-                run = rollout(env, options, actions, steps)
-                b = bare_seconds_per_sim_second(base.model, qa, physics_steps)
-                step_us = mujoco_step_us(base.model, qa, physics_steps)
-                splits.append(split_us(env, options, actions, steps, step_us))
-                runs.append(run)
-                bare.append(b)
-                ratios.append(run.wall / run.sim / b)
-            env.close()
-            tick_us = [r.wall / (r.steps * base.ticks_per_step) * 1e6 for r in runs]
-            rows.append([
-                env_id.split("/")[-1], controller,
-                fmt([r.steps / r.wall for r in runs]), fmt([r.sim / r.wall for r in runs], 1),
-                fmt(tick_us, 1), *(f"{statistics.median(part):.1f}" for part in zip(*splits)),
-                fmt([b * 1e3 for b in bare], 2), fmt(ratios, 2),
-                sum(r.failures for r in runs), f"{min(r.min_sigma for r in runs):.3f}",
-            ])
-    return rows
-
-
-def reacher_row(reps: int, steps: int) -> list[str]:
+def reacher_row(reps: int, steps: int) -> list:
+    """Gymnasium's Reacher-v5 under random actions, beside its own bare loop (its physics step
+    is 10 ms, two per env step)."""
     env = gym.make("Reacher-v5")
     base = env.unwrapped
     rng = np.random.default_rng(0)
-    actions = rng.uniform(-1.0, 1.0, size=(steps, env.action_space.shape[0])).astype(np.float32)
     env.reset(seed=0)
-    qpos = base.data.qpos.copy()
-    runs, bare, ratios = [], [], []
+    bare = BareLoop(base.model, base.data.qpos.copy())
+    chunk = max(1, steps // CHUNKS)
+    rates, ratios, bare_us, physics_us = [], [], [], []
     for _ in range(reps):
-        wall = 0.0
-        for a in actions:
-            t0 = time.perf_counter()
-            out = env.step(a)
-            wall += time.perf_counter() - t0
-            if out[2] or out[3]:
-                env.reset()
-        b = bare_seconds_per_sim_second(base.model, qpos, steps * base.frame_skip)
-        runs.append((steps / wall, steps * base.dt / wall))
-        bare.append(b)
-        ratios.append(wall / (steps * base.dt) / b)
-    step_us = mujoco_step_us(base.model, qpos, 20000)
-    tick_us = statistics.median(1e6 / r[0] for r in runs)
+        wall = wall_bare = wall_c = 0.0
+        for _ in range(CHUNKS):
+            actions = rng.uniform(-1.0, 1.0, (chunk, 2)).astype(np.float32)
+            for a in actions:
+                t0 = time.perf_counter()
+                out = env.step(a)
+                wall += time.perf_counter() - t0
+                if out[2] or out[3]:
+                    env.reset()
+            wall_bare += bare.python_loop(chunk * base.frame_skip)
+            wall_c += bare.in_c(chunk * base.frame_skip)
+        rates.append(CHUNKS * chunk / wall)
+        ratios.append(wall / wall_bare)
+        bare_us.append(wall_bare / (CHUNKS * chunk * base.dt) * 1e3)
+        physics_us.append(wall_c / (CHUNKS * chunk) * 1e6)
     env.close()
-    return ["Reacher-v5 (Gymnasium)", "(torque policy)", fmt([r[0] for r in runs]),
-            fmt([r[1] for r in runs], 1), f"{tick_us:.1f}", "–", "–",
-            f"{step_us * base.frame_skip:.1f}", "–", fmt([b * 1e3 for b in bare], 2),
-            fmt(ratios, 2), "–", "–"]
+    return ["Reacher-v5 (Gymnasium)", "(torque policy)", fmt(rates),
+            fmt([r * base.dt for r in rates], 1), fmt([1e6 / r for r in rates], 1), "–", "–",
+            f"{statistics.median(physics_us):.1f}", "–", fmt(bare_us, 2), fmt(ratios, 2), "–", "–"]
 
 
 # ---------------------------------------------------------------------------- scaling
@@ -292,8 +291,9 @@ def evaluate_walls(env_id: str, episodes: int, reps: int) -> tuple[list[float], 
 
 def scaling_table(env_id: str, reps: int, steps: int, episodes: int) -> list[list[str]]:
     rows = []
-    env, _, actions = make_workload(env_id, "drrac")
-    env.close()
+    work = Workload(env_id, "drrac")
+    actions = work.actions
+    work.env.close()
     for label, make in (("gym.make_vec async", make_gym_async(env_id)),
                         ("SB3 SubprocVecEnv", make_sb3_subproc(env_id))):
         one = vec_throughput(make, 1, actions, steps, reps)
@@ -326,7 +326,8 @@ def main(argv: Sequence[str] | None = None) -> None:
     args = parser.parse_args(argv)
     print(f"command: python benchmarks/bench.py {' '.join(sys.argv[1:])}".rstrip())
     print(f"machine: {machine()}\n")
-    rows = env_table(args.env, args.reps, args.steps)
+    rows = [env_row(env_id, controller, args.reps, args.steps)
+            for env_id in args.env for controller in CONTROLLERS]
     rows.append(reacher_row(args.reps, args.steps))
     print(tabulate(rows, tablefmt="github", headers=(
         "env", "controller", "env steps/s", "real-time factor", "µs/tick", "law",
