@@ -10,7 +10,7 @@ PIP_INSTALL := $(PIP) install --quiet --disable-pip-version-check -c constraints
 # to match for egl and osmesa: a different PYOPENGL_PLATFORM in the environment breaks it.
 export MUJOCO_GL ?= osmesa
 
-.PHONY: demo test bench system-deps clean
+.PHONY: demo test bench gif system-deps clean
 
 $(PY):
 	$(PYTHON) -m venv $(VENV)
@@ -39,6 +39,11 @@ demo: $(VENV)/.base
 
 test: $(VENV)/.dev system-deps
 	$(PY) -m pytest
+
+# The README's GIF: DARAC and DRRAC side by side on the two-link Figs. 3/4 run, at 1/4 speed.
+gif: $(VENV)/.dev system-deps
+	$(PY) -m drrac_gym.video two_link_outside docs/two_link_darac_vs_drrac.gif \
+	  --duration 1.5 --size 320 --fps 25 --speed 0.25
 
 bench: $(VENV)/.dev
 	$(PY) benchmarks/bench.py

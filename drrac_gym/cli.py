@@ -23,7 +23,7 @@ def _list(args: argparse.Namespace) -> int:
 def _reproduce(args: argparse.Namespace) -> int:
     from drrac_gym.reproduce import reproduce
 
-    return reproduce(args.out, quick=args.quick, only=args.only)
+    return reproduce(args.out, quick=args.quick, only=args.only, video=args.video)
 
 
 def _evaluate(args: argparse.Namespace) -> int:
@@ -71,6 +71,10 @@ def _add_evaluate(sub: argparse._SubParsersAction) -> None:
     ev.add_argument("--reference", default=None,
                     help="reference policy of the paired differences (default: the first)")
     ev.add_argument("--no-progress", action="store_true", help="no progress bar")
+    ev.add_argument("--video", type=int, default=0, metavar="N",
+                    help="also write OUT/videos/<controller>-<policy>-ep<i>.mp4 of the first N "
+                    "episodes of every pair (needs the 'video' extra; frame size from "
+                    "--env-kwargs width=... height=...)")
     ev.set_defaults(run=_evaluate)
 
 
@@ -82,6 +86,9 @@ def build_parser() -> argparse.ArgumentParser:
     rep.add_argument("--out", default="out/reproduce", help="output directory")
     rep.add_argument("--quick", action="store_true", help="shorter runs (for tests)")
     rep.add_argument("--only", nargs="+", metavar="NAME", help="run only these scenario groups")
+    rep.add_argument("--video", action="store_true",
+                     help="also write OUT/videos/<scenario>.mp4, DARAC and DRRAC side by side "
+                     "(needs the 'video' extra)")
     rep.set_defaults(run=_reproduce)
     _add_evaluate(sub)
     return parser

@@ -29,7 +29,7 @@ import math
 import multiprocessing as mp
 import os
 import zipfile
-from collections.abc import Iterable, Sequence
+from collections.abc import Callable, Iterable, Sequence
 from dataclasses import asdict, dataclass, field
 from typing import Any
 
@@ -46,6 +46,7 @@ __all__ = [
     "evaluate",
     "format_table",
     "parse_env_kwargs",
+    "record_episodes",
     "run_episode",
     "summarize",
     "t_quantile_975",
@@ -305,10 +306,14 @@ def _cached(config_key: tuple, controller: str, spec: str, config: dict[str, Any
     return env, _CACHE[pkey]
 
 
-def run_episode(env: Any, policy: Any, seed: int) -> dict[str, Any]:
+def run_episode(env: Any, policy: Any, seed: int,
+                on_step: Callable[[], None] | None = None) -> dict[str, Any]:
     """One deterministic episode from ``reset(seed=seed)``; the env must be wrapped in
-    :class:`~drrac_gym.wrappers.EpisodeMetrics`. Returns goal, reachability, metrics, return."""
+    :class:`~drrac_gym.wrappers.EpisodeMetrics`. ``on_step`` is called after the reset and after
+    every step (e.g. to render a frame). Returns goal, reachability, metrics, return."""
     obs, info = env.reset(seed=int(seed))
+    if on_step is not None:
+        on_step()
     goal = np.asarray(info["goal"], dtype=float)
     optimal = float(info["optimal_distance"])
     total, steps = 0.0, 0
@@ -317,6 +322,8 @@ def run_episode(env: Any, policy: Any, seed: int) -> dict[str, Any]:
         action, state = policy.predict(obs, state=state, episode_start=start, deterministic=True)
         start = np.zeros((1,), dtype=bool)
         obs, reward, terminated, truncated, info = env.step(action)
+        if on_step is not None:
+            on_step()
         total += float(reward)
         steps += 1
         if terminated or truncated:
@@ -328,6 +335,32 @@ def run_episode(env: Any, policy: Any, seed: int) -> dict[str, Any]:
     row["return"] = total
     row["steps"] = steps
     return row
+
+
+def record_episodes(config: EvalConfig, episodes: int, out_dir: str) -> list[str]:
+    """MP4s ``out_dir/<controller>-<policy>-ep<i>.mp4`` of the first ``episodes`` episodes of
+    every controller × policy cell of ``config``: the same seeds, and so the same runs, as in
+    :func:`evaluate`, rendered (``render_mode="rgb_array"``; frame size from the env kwargs
+    ``width``/``height``) once per env step and played in real time. Returns the paths."""
+    from drrac_gym.video import VideoWriter, frame_recorder
+
+    kwargs = {**config.env_kwargs, "render_mode": "rgb_array"}
+    paths = []
+    for controller in config.controllers:
+        env = _make_env(config.env_id, kwargs, controller, config.max_episode_steps)
+        try:
+            for spec in config.policies:
+                policy = _make_policy(spec, env, config.algo, config.margin)
+                for i in range(min(episodes, config.episodes)):
+                    seed = config.seed + i
+                    path = os.path.join(out_dir, f"{controller}-{policy_label(spec)}-ep{i:03d}.mp4")
+                    label = f"{controller} / {policy_label(spec)} / seed {seed}"
+                    with VideoWriter(path, 1.0 / env.unwrapped.dt) as writer:
+                        run_episode(env, policy, seed, frame_recorder(writer, env, label))
+                    paths.append(path)
+        finally:
+            env.close()
+    return paths
 
 
 def _run_task(task: tuple[dict[str, Any], str, str, int, int]) -> dict[str, Any]:
@@ -567,12 +600,24 @@ def run_cli(args: Any) -> int:
             max_episode_steps=args.max_episode_steps, algo=args.algo, margin=args.margin,
             reference=args.reference,
         )
+        video = getattr(args, "video", 0)
+        if not isinstance(video, int) or video < 0:
+            raise EvaluationError(f"--video must be an integer >= 0, got {video!r}")
+        if video:
+            from drrac_gym.video import check_available
+
+            try:
+                check_available()
+            except ImportError as err:
+                raise EvaluationError(f"--video: {err}") from None
         rows = evaluate(config, progress=not args.no_progress)
     except EvaluationError as err:
         print(f"drrac-gym evaluate: error: {err}", file=sys.stderr)
         return 2
     stats = summarize(rows, config.reference)
     paths = write_outputs(rows, stats, args.out, config)
+    if video:
+        paths += record_episodes(config, video, os.path.join(args.out, "videos"))
     print(format_table(stats))
     if stats["paired"]:
         print(f"\npaired differences against {stats['reference']!r}:")

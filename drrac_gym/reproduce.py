@@ -395,16 +395,45 @@ def claims_table(claims: list[Claim], fmt: str = "simple") -> str:
                                    "criterion", "result"), tablefmt=fmt)
 
 
-def reproduce(out_dir: str, quick: bool = False, only: list[str] | None = None) -> int:
+def record_videos(group: Group, out_dir: str, quick: bool = False) -> list[str]:
+    """``out_dir/videos/<scenario>.mp4`` for each scenario of ``group`` that runs the compared
+    laws with the env's defaults (not the beyond-paper variants) for at least
+    :data:`~drrac_gym.video.MIN_DURATION`: DARAC and DRRAC side by side
+    (:func:`drrac_gym.video.record_scenario`), as long as the group's runs."""
+    from drrac_gym.video import MIN_DURATION, record_scenario
+
+    plain = {spec.scenario.name: spec for spec in group.specs
+             if not spec.env_kwargs and not spec.label and spec.controller in COMPARED}
+    paths = []
+    for spec in plain.values():
+        duration = QUICK_DURATION if quick and spec.quick else spec.scenario.duration
+        if duration < MIN_DURATION:
+            continue
+        path = os.path.join(out_dir, "videos", f"{spec.scenario.name}.mp4")
+        record_scenario(spec.scenario, path, COMPARED, duration)
+        paths.append(path)
+    return paths
+
+
+def reproduce(out_dir: str, quick: bool = False, only: list[str] | None = None,
+              video: bool = False) -> int:
     """Run the scenario groups, print their tables and the claims, write the figures and
-    ``claims.{json,md,txt}`` to ``out_dir``; return the exit code (1 if a claim fails, 2 for an
-    unknown group)."""
+    ``claims.{json,md,txt}`` to ``out_dir`` (and, with ``video``, :func:`record_videos`); return
+    the exit code (1 if a claim fails, 2 for an unknown group)."""
     selected = list(GROUPS) if not only else list(only)
     unknown = sorted(set(selected) - set(GROUPS))
     if unknown:
         print(f"drrac-gym reproduce: unknown scenario group(s) {unknown}; allowed: "
               f"{', '.join(GROUPS)}", file=sys.stderr)
         return 2
+    if video:
+        from drrac_gym.video import check_available
+
+        try:
+            check_available()
+        except ImportError as err:
+            print(f"drrac-gym reproduce: {err}", file=sys.stderr)
+            return 2
     os.makedirs(out_dir, exist_ok=True)
     claims: list[Claim] = []
     for name in GROUPS:
@@ -415,6 +444,9 @@ def reproduce(out_dir: str, quick: bool = False, only: list[str] | None = None) 
         claims += result.claims
         for table in result.tables:
             print(table, end="\n\n")
+        if video:
+            for path in record_videos(group, out_dir, quick):
+                print(f"wrote {path}")
     if claims:
         print(claims_table(claims))
     write_claims(claims, out_dir)

@@ -117,6 +117,7 @@ def test_t_quantile():
     (["--workers", "0"], "--workers must be an integer >= 1"),
     (["--bogus"], "unrecognized arguments: --bogus"),
     (["--episodes", "x"], "invalid int value"),
+    (["--video", "-1"], "--video must be an integer >= 0, got -1"),
 ])
 def test_bad_input_one_line_exit_2(tmp_path, capsys, args, needle):
     try:
@@ -127,6 +128,20 @@ def test_bad_input_one_line_exit_2(tmp_path, capsys, args, needle):
     assert code == 2
     assert needle in err
     assert len(err.strip().splitlines()) == 1 and "Traceback" not in err
+
+
+def test_video_records_the_first_episodes_of_every_pair(tmp_path):
+    iio = pytest.importorskip("imageio.v3", reason="needs the 'video' extra")
+    assert run_cli(tmp_path, "--controller", "drrac", "--policy", "goal", "detour", "--video",
+                   "2", "--env-kwargs", "width=64", "height=48") == 0
+    videos = tmp_path / "videos"
+    assert sorted(p.name for p in videos.iterdir()) == [
+        "drrac-detour-ep000.mp4", "drrac-detour-ep001.mp4",
+        "drrac-goal-ep000.mp4", "drrac-goal-ep001.mp4"]
+    steps = {int(r["steps"]) for r in read_csv(tmp_path / "episodes.csv")
+             if r["policy"] == "goal" and r["episode"] == "0"}
+    frames = iio.imread(videos / "drrac-goal-ep000.mp4", index=None)
+    assert frames.shape == (1 + steps.pop(), 48, 64, 3)  # the reset and every step
 
 
 def test_bad_input_subprocess_has_no_traceback(tmp_path):

@@ -6,6 +6,7 @@ import json
 import numpy as np
 import pytest
 
+from drrac_gym import video
 from drrac_gym.cli import main
 from drrac_gym.reproduce import COMPARED, SCENARIO_GROUPS, SETTLED_AFTER, Group, RunSpec
 from drrac_gym.scenarios import PUMA_EXP2, TWO_LINK_OUTSIDE, TWO_LINK_SINGULAR, run_scenario
@@ -74,6 +75,22 @@ def test_reproduce_exits_1_when_a_claim_fails(tmp_path, monkeypatch):
     assert {c["scenario"] for c in claims} == {"puma_exp2"}
     assert "FAIL" in (tmp_path / "claims.md").read_text()
     assert sorted(p.name for p in tmp_path.glob("*.png")) == ["puma_exp2.png"]
+
+
+def test_video_records_each_compared_scenario_of_the_selected_groups(tmp_path, monkeypatch):
+    """The recording itself is tested in tests/test_video.py; here, which scenarios and how long."""
+    pytest.importorskip("imageio_ffmpeg", reason="needs the 'video' extra")
+    recorded = []
+    monkeypatch.setattr(video, "record_scenario", lambda scenario, path, controllers, duration:
+                        recorded.append((scenario.name, path, controllers, duration)))
+    args = ["reproduce", "--quick", "--only", "two_link", "puma_exp3", "--video"]
+    assert main([*args, "--out", str(tmp_path)]) == 0
+    videos = str(tmp_path / "videos")
+    assert recorded == [  # not the 45 ms one-sample run: nothing moves on screen
+        ("two_link_outside", f"{videos}/two_link_outside.mp4", COMPARED, 1.0),
+        ("two_link_singular", f"{videos}/two_link_singular.mp4", COMPARED, 1.0),
+        ("puma_exp3", f"{videos}/puma_exp3.mp4", COMPARED, 6.0),
+    ]
 
 
 def test_reproduce_rejects_an_unknown_group(tmp_path, capsys):

@@ -137,7 +137,7 @@ class ResolvedAccelerationArmEnv(gym.Env, EzPickle):
     default_physics_timestep: ClassVar[float] = 0.001
     default_ticks_per_step: ClassVar[int]
     default_camera: ClassVar[str | None] = None
-    #: Radius of the goal marker (m); the target's is 3/4 of it, the trail's width 1/5.
+    #: Radius of the goal marker (m); the target's is 3/4 of it.
     marker_size: ClassVar[float] = 0.035
     #: Default step of the ``"goal_offset"`` and ``"delta"`` modes (m per unit action).
     goal_offset_scale: ClassVar[float] = 0.3
@@ -478,7 +478,7 @@ class ResolvedAccelerationArmEnv(gym.Env, EzPickle):
         markers = [r.sphere(self._to_world(self.goal), size, r.GOAL_RGBA),
                    r.sphere(self._to_world(self.target), 0.75 * size, r.TARGET_RGBA)]
         if len(self._trail) > 1:
-            markers += r.polyline(np.array(self._trail), 0.2 * size, r.TRAIL_RGBA)
+            markers += r.polyline(np.array(self._trail), r.LINE_WIDTH, r.TRAIL_RGBA)
         return markers
 
     def action_from_target(self, target: Any) -> np.ndarray:

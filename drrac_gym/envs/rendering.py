@@ -17,6 +17,8 @@ GOAL_RGBA = (0.1, 0.85, 0.2, 1.0)
 TARGET_RGBA = (0.95, 0.85, 0.1, 1.0)
 BOUNDARY_RGBA = (0.3, 0.3, 0.9, 0.6)
 TRAIL_RGBA = (0.9, 0.3, 0.1, 0.6)
+#: Width of the drawn lines (trail, two-link circles), pixels.
+LINE_WIDTH = 2.0
 #: Fainter than the two-link circles: the PUMA's cylinder is a solid that hides the arm's base.
 CYLINDER_RGBA = (0.3, 0.3, 0.9, 0.15)
 
@@ -30,7 +32,7 @@ class Marker:
     pos: np.ndarray
     rgba: tuple[float, float, float, float]
     mat: np.ndarray | None = None
-    to: np.ndarray | None = None  # for connectors (capsule/line from pos to to)
+    to: np.ndarray | None = None  # for connectors (a line from pos to to)
 
 
 def sphere(pos: np.ndarray, radius: float, rgba: tuple[float, ...]) -> Marker:
@@ -38,16 +40,17 @@ def sphere(pos: np.ndarray, radius: float, rgba: tuple[float, ...]) -> Marker:
 
 
 def polyline(points: np.ndarray, width: float, rgba: tuple[float, ...]) -> list[Marker]:
-    """Capsules joining consecutive ``points`` (k, 3)."""
+    """Lines ``width`` pixels wide joining consecutive ``points`` (k, 3). (Lines, not capsules:
+    a software renderer draws a capsule marker about 5 times slower.)"""
     return [
-        Marker(mujoco.mjtGeom.mjGEOM_CAPSULE, (width, 0, 0), a, rgba, to=b)
+        Marker(mujoco.mjtGeom.mjGEOM_LINE, (width, 0, 0), a, rgba, to=b)
         for a, b in pairwise(points)
     ]
 
 
 def circle(center: np.ndarray, radius: float, width: float, rgba: tuple[float, ...],
            segments: int = 72) -> list[Marker]:
-    """Horizontal circle of ``radius`` about ``center`` (3,)."""
+    """Horizontal circle of ``radius`` about ``center`` (3,), lines ``width`` pixels wide."""
     angles = np.linspace(0.0, 2.0 * np.pi, segments + 1)
     points = center + radius * np.stack([np.cos(angles), np.sin(angles), np.zeros_like(angles)], 1)
     return polyline(points, width, rgba)

@@ -122,7 +122,7 @@ class TwoLinkEnv(ResolvedAccelerationArmEnv):
 
         markers = super()._scene_markers()
         for radius in (self.workspace.r_inner, self.workspace.r_outer):
-            markers += r.circle(self._base, radius, 0.006, r.BOUNDARY_RGBA)
+            markers += r.circle(self._base, radius, r.LINE_WIDTH, r.BOUNDARY_RGBA)
         return markers
 
     def _sample_start(self) -> np.ndarray:

@@ -188,6 +188,7 @@ def generate_xml() -> str:
             f' elevation="{_f(FREE_CAMERA["elevation"])}"/>'
         ),
         '    <headlight ambient="0.3 0.3 0.3" diffuse="0.55 0.55 0.55"/>',
+        '    <quality shadowsize="1024"/>',  # MuJoCo's 4096 doubles a software render's time
         "  </visual>",
         "  <asset>",
         (

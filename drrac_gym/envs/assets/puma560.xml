@@ -21,6 +21,7 @@
   <visual>
     <global offwidth="1280" offheight="960" azimuth="140.0" elevation="-25.0"/>
     <headlight ambient="0.3 0.3 0.3" diffuse="0.55 0.55 0.55"/>
+    <quality shadowsize="1024"/>
   </visual>
   <asset>
     <texture name="sky" type="skybox" builtin="gradient" rgb1="0.8 0.85 0.9" rgb2="0.4 0.43 0.47" width="32" height="512"/>
