@@ -223,7 +223,7 @@ def puma_experiment_summary() -> list[str]:
             low = tr["sigma_min"] < 0.01
             limit = tr["joint_limit"].any(axis=1)
             lines.append(
-                f"{sc.name:16s} {law:5s} t(σ<0.01)="
+                f"{sc.name:19s} {law:5s} t(σ<0.01)="
                 f"{tr['time'][np.argmax(low)] if low.any() else float('nan'):.3f}s "
                 f"fluct={m['fluctuation_count']} final_err={run.error[-1]:.2e}m "
                 f"final_ee(paper)={np.round(base_to_paper(tr['ee'][-1]), 4).tolist()} "
