@@ -2,20 +2,23 @@
 
     python benchmarks/bench.py [--reps 5] [--steps 300] [--env ID ...] [--no-scaling]
 
-Table 1, per env × controller (``drrac``, ``darac``, ``rac``), and Gymnasium's ``Reacher-v5``:
+Table 1, per env × controller (``drrac``, ``darac``, ``rac``, and ``drrac`` once more with the
+physics steps in Python where the compiled loop is built), and Gymnasium's ``Reacher-v5``:
 
 - env steps/s and real-time factor (simulated s per wall s) of ``env.step`` alone (resets are
   not timed);
-- µs per control tick, split into *law* (task state, a*, the law's SVD and q̈*: the env's
-  ``_command``), *computed torque* (the Python side of the physics steps: ``mj_mulM``, the bias
-  add, the calls), *physics* (MuJoCo's own time for the tick's physics steps, from
-  ``mj_step(m, d, nstep)``, which runs them in C) and *bookkeeping* (the rest: tick records,
-  observation, reward, action parsing, Gymnasium's wrappers, per tick);
+- µs per control tick, and its split into *law* (task state, a*, the law's SVD and q̈*: the
+  env's ``_command``), *computed torque* (the physics steps' time beyond MuJoCo's own: the calls,
+  ``mj_mulM``, the bias add), *physics* (MuJoCo's own time for the tick's physics steps, from
+  ``mj_step(m, d, nstep)``, which loops in C) and *bookkeeping* (the rest: tick records,
+  observation, reward, action parsing, Gymnasium's wrappers, per tick). The split comes from a
+  second, timed pass (``_command`` and ``_physics`` wrapped), taken from its least disturbed
+  chunk;
 - bare: a Python loop of ``mj_step`` on the same model and physics timestep with the torque held
   constant (the holding torque of the start state), in µs per simulated ms;
 - overhead ratio = env wall time per simulated second ÷ bare wall time per simulated second.
-  Each repetition times the env and then its bare loop back to back, and the ratio is taken
-  within the pair, so load from other processes cancels to first order.
+  Within each repetition the env and the bare loop alternate in ``CHUNKS`` chunks of the same
+  simulated time, so load from other processes falls on both alike.
 
 Every figure is the median over ``--reps`` repetitions; ``±`` gives half the min–max spread.
 
@@ -27,9 +30,10 @@ near them) runs the same workload without a numerical failure; the table reports
 σ_min met and the number of failures (0 expected).
 
 Table 2, scaling with 1 and 2 processes (throughput ratio, target >= 1.8 on 2 cores):
-``gym.make_vec(..., vectorization_mode="async")``, Stable-Baselines3's ``SubprocVecEnv`` (random
-actions, total env steps/s after a warm-up), and ``drrac-gym evaluate --workers 1`` vs ``2``
-(wall time including the spawn start-up; the episode rows must be identical).
+``gym.make_vec(..., vectorization_mode="async")`` and Stable-Baselines3's ``SubprocVecEnv``
+(every env commanded the workload's targets from its own sampled start, with ``VEC_KWARGS``;
+total env steps/s after a warm-up pass), and ``drrac-gym evaluate --workers 1`` vs ``2`` (wall
+time including the spawn start-up; the episode rows must be identical).
 """
 
 from __future__ import annotations
@@ -48,6 +52,11 @@ import numpy as np
 from tabulate import tabulate
 
 import drrac_gym  # noqa: F401 (registers the envs)
+
+try:
+    from drrac_gym.envs.kernel import SUBSTEPS
+except ImportError:  # a checkout from before the compiled loop (before/after comparisons)
+    SUBSTEPS = None
 
 CONTROLLERS = ("drrac", "darac", "rac")
 #: Env steps between switches of the commanded configuration.
@@ -168,38 +177,44 @@ class Workload:
 CHUNKS = 10
 
 
-def env_row(env_id: str, controller: str, reps: int, steps: int) -> list:
+def env_row(env_id: str, controller: str, reps: int, steps: int, python_loop: bool = False) -> list:
+    """One row of table 1; ``python_loop`` runs the physics steps in Python even where the
+    compiled loop is built."""
     work = Workload(env_id, controller)
     base = work.base
+    if python_loop:
+        base._substeps = None
     bare = BareLoop(base.model, np.asarray(CONFIGS[env_id][0]))
     chunk = max(1, steps // CHUNKS)
     physics_steps = chunk * base.ticks_per_step * base.substeps
-    ticks = CHUNKS * chunk * base.ticks_per_step
+    ticks = chunk * base.ticks_per_step
     split = hasattr(base, "_physics")  # (the split needs the tick's two phases)
     work.run(20)  # warm-up
     rates, ratios, bare_us, parts = [], [], [], []
     for _ in range(reps):
-        wall = wall_bare = wall_c = wall_timed = 0.0
-        timers = {"law": 0.0, "loop": 0.0}
+        wall = wall_bare = 0.0
+        chunk_parts = []
         for _ in range(CHUNKS):
             wall += work.run(chunk)
             wall_bare += bare.python_loop(physics_steps)
-            wall_c += bare.in_c(physics_steps)
             if split:
-                wall_timed += work.run_timed(chunk, timers)
+                timers = {"law": 0.0, "loop": 0.0}
+                timed = work.run_timed(chunk, timers)
+                physics = bare.in_c(physics_steps)
+                chunk_parts.append((timed, [timers["law"], timers["loop"] - physics, physics,
+                                            timed - timers["law"] - timers["loop"]]))
         sim = CHUNKS * chunk * base.dt
         rates.append(CHUNKS * chunk / wall)
         ratios.append(wall / wall_bare)  # same simulated time
         bare_us.append(wall_bare / sim * 1e3)
-        if split:
-            physics = wall_c / ticks
-            parts.append([timers["law"] / ticks, timers["loop"] / ticks - physics, physics,
-                          (wall_timed - timers["law"] - timers["loop"]) / ticks])
+        if split:  # the least disturbed chunk
+            parts.append([t / ticks for t in min(chunk_parts)[1]])
     work.env.close()
     tick_us = [1e6 / (r * base.ticks_per_step) for r in rates]
     split_cols = ([f"{statistics.median(p) * 1e6:.1f}" for p in zip(*parts)] if split
                   else ["–"] * 4)
-    return [env_id.split("/")[-1], controller, fmt(rates), fmt([r * base.dt for r in rates], 1),
+    loop = "Python" if getattr(base, "_substeps", None) is None else "C"
+    return [env_id.split("/")[-1], controller, loop, fmt(rates), fmt([r * base.dt for r in rates], 1),
             fmt(tick_us, 1), *split_cols, fmt(bare_us, 2), fmt(ratios, 2), work.failures,
             f"{work.min_sigma:.3f}"]
 
@@ -231,7 +246,7 @@ def reacher_row(reps: int, steps: int) -> list:
         bare_us.append(wall_bare / (CHUNKS * chunk * base.dt) * 1e3)
         physics_us.append(wall_c / (CHUNKS * chunk) * 1e6)
     env.close()
-    return ["Reacher-v5 (Gymnasium)", "(torque policy)", fmt(rates),
+    return ["Reacher-v5 (Gymnasium)", "(torque policy)", "–", fmt(rates),
             fmt([r * base.dt for r in rates], 1), fmt([1e6 / r for r in rates], 1), "–", "–",
             f"{statistics.median(physics_us):.1f}", "–", fmt(bare_us, 2), fmt(ratios, 2), "–", "–"]
 
@@ -322,15 +337,18 @@ def main(argv: Sequence[str] | None = None) -> None:
     parser.add_argument("--env", nargs="+", default=list(CONFIGS), choices=list(CONFIGS))
     parser.add_argument("--no-scaling", action="store_true", help="skip table 2")
     parser.add_argument("--scaling-env", default="drrac_gym/TwoLink-v0", choices=list(CONFIGS))
-    parser.add_argument("--episodes", type=int, default=8, help="evaluate: episodes per pair")
+    parser.add_argument("--episodes", type=int, default=20, help="evaluate: episodes per pair")
     args = parser.parse_args(argv)
     print(f"command: python benchmarks/bench.py {' '.join(sys.argv[1:])}".rstrip())
     print(f"machine: {machine()}\n")
-    rows = [env_row(env_id, controller, args.reps, args.steps)
-            for env_id in args.env for controller in CONTROLLERS]
+    rows = []
+    for env_id in args.env:
+        rows += [env_row(env_id, controller, args.reps, args.steps) for controller in CONTROLLERS]
+        if SUBSTEPS is not None:
+            rows.append(env_row(env_id, "drrac", args.reps, args.steps, python_loop=True))
     rows.append(reacher_row(args.reps, args.steps))
     print(tabulate(rows, tablefmt="github", headers=(
-        "env", "controller", "env steps/s", "real-time factor", "µs/tick", "law",
+        "env", "controller", "physics loop", "env steps/s", "real-time factor", "µs/tick", "law",
         "computed torque", "physics", "bookkeeping", "bare µs per sim ms", "overhead ratio",
         "failures", "min σ_min")))
     if not args.no_scaling:

@@ -39,6 +39,7 @@ from drrac_gym.control import (
     task_acceleration,
 )
 from drrac_gym.envs import validation as check
+from drrac_gym.envs.kernel import SUBSTEPS
 from drrac_gym.robots.workspace import Workspace
 
 ASSETS = os.path.join(os.path.dirname(__file__), "assets")
@@ -81,6 +82,11 @@ def _index(indices: np.ndarray) -> slice | np.ndarray:
     if indices.size and np.array_equal(indices, np.arange(indices[0], indices[0] + indices.size)):
         return slice(int(indices[0]), int(indices[0]) + indices.size)
     return indices
+
+
+def _array_address(array: np.ndarray) -> int:
+    """The address of a float64 MjData array's first element (for the compiled loop)."""
+    return int(array.__array_interface__["data"][0])
 
 
 def _check_joint_motors(model: mujoco.MjModel) -> None:
@@ -286,13 +292,20 @@ class ResolvedAccelerationArmEnv(gym.Env, EzPickle):
 
     def _bind_data(self) -> None:
         """Bind the NumPy views of ``self.data`` that the tick uses (MjData allocates its arrays
-        once, so the views stay valid for the env's life) and the task-state buffers."""
+        once, so the views stay valid for the env's life), the addresses for the compiled
+        physics loop, and the task-state buffers. The env's ``model`` and ``data`` are its own for
+        its life: the tick keeps running on these."""
         d, n, p = self.data, self.n_joints, self.position_dim
         self._qpos, self._qvel, self._ctrl, self._bias = d.qpos, d.qvel, d.ctrl, d.qfrc_bias
         self._site_xpos = d.site_xpos[self._site]
         self._site_xmat = d.site_xmat[self._site]
         self._ee_pos, self._base_pos = self._site_xpos[:p], self._base[:p]
-        self._warning_counts = d.warning.number
+        self._warning_numbers, self._instability_ix = d.warning.number, _index(INSTABILITY_WARNINGS)
+        self._substeps = SUBSTEPS
+        self._kernel_args = (
+            self.model._address, d._address, _array_address(self._ctrl), _array_address(self._bias),
+            n, self.substeps, self.torque_hold == "physics",
+        )
         self._state_size = mujoco.mj_stateSize(self.model, TICK_STATE)
         # Rows [J_p; J_r; J̇_p; J̇_r] (J_r only for a pose task): ẋ and J̇q̇ in one product.
         rows = 3 if self.task_dim == p else 6
@@ -589,12 +602,23 @@ class ResolvedAccelerationArmEnv(gym.Env, EzPickle):
 
     def _instability_count(self) -> int:
         """How often MuJoCo has warned of an unstable simulation (``INSTABILITY_WARNINGS``)."""
-        return int(self._warning_counts[INSTABILITY_WARNINGS].sum())
+        return sum(self._warning_numbers[self._instability_ix].tolist())
 
     def _physics(self, qdd: np.ndarray) -> np.ndarray:
         """Integrate one control tick (``substeps`` physics steps) under the computed torque
         τ = M(q) q̈* + qfrc_bias (eqs. 3–5) for q̈* (n,), recomputed at every physics step
-        (``torque_hold="physics"``) or held from the first; returns that first τ (n,) [N m]."""
+        (``torque_hold="physics"``) or held from the first; returns that first τ (n,) [N m].
+        Runs the compiled loop (:mod:`drrac_gym.envs.kernel`) when it is built, else
+        :meth:`_physics_python`: the same MuJoCo calls in the same order, the same result."""
+        if self._substeps is None:
+            return self._physics_python(qdd)
+        torque = np.empty(self.n_joints)
+        self._substeps(*self._kernel_args, qdd, torque)
+        return torque
+
+    def _physics_python(self, qdd: np.ndarray) -> np.ndarray:
+        """:meth:`_physics` in Python: per physics step, ``mj_mulM`` into ``ctrl``, the bias
+        added, ``mj_step2`` and ``mj_step1``."""
         m, d, ctrl, bias = self.model, self.data, self._ctrl, self._bias
         mul_m, step1, step2 = mujoco.mj_mulM, mujoco.mj_step1, mujoco.mj_step2
         mul_m(m, d, ctrl, qdd)

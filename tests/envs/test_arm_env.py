@@ -21,6 +21,7 @@ from drrac_gym.control import (
     wampler_leifer_acceleration,
 )
 from drrac_gym.envs.arm_env import CONTROLLERS
+from drrac_gym.envs.kernel import SUBSTEPS
 from drrac_gym.envs.two_link import TwoLinkEnv
 
 ENV_IDS = list(drrac_gym.ENV_SPECS)
@@ -105,9 +106,14 @@ def test_command_agrees_with_the_plain_computation(env_id, controller):
     env.close()
 
 
+LOOPS = ["_physics_python", pytest.param("_physics", marks=pytest.mark.skipif(
+    SUBSTEPS is None, reason="the C physics loop was not built"))]
+
+
+@pytest.mark.parametrize("loop", LOOPS)
 @pytest.mark.parametrize("torque_hold", ["physics", "control"])
 @pytest.mark.parametrize("env_id", ENV_IDS)
-def test_physics_agrees_with_the_plain_computed_torque_loop(env_id, torque_hold):
+def test_physics_agrees_with_the_plain_computed_torque_loop(env_id, torque_hold, loop):
     env = gym.make(env_id, torque_hold=torque_hold).unwrapped
     env.reset(seed=0)
     rng = np.random.default_rng(5)
@@ -125,12 +131,31 @@ def test_physics_agrees_with_the_plain_computed_torque_loop(env_id, torque_hold)
                 first = d.ctrl.copy() if first is None else first
             mujoco.mj_step2(m, d)
             mujoco.mj_step1(m, d)
-        torque = env._physics(qdd)
+        torque = getattr(env, loop)(qdd)
         np.testing.assert_allclose(torque, first, rtol=0, atol=1e-10 * np.abs(first).max())
         np.testing.assert_allclose(env.data.qpos, d.qpos, rtol=0, atol=1e-12)
         np.testing.assert_allclose(env.data.qvel, d.qvel, rtol=0, atol=1e-10)
         assert env.data.time == d.time
     env.close()
+
+
+@pytest.mark.skipif(SUBSTEPS is None, reason="the C physics loop was not built")
+@pytest.mark.parametrize("torque_hold", ["physics", "control"])
+@pytest.mark.parametrize("env_id", ENV_IDS)
+def test_compiled_physics_loop_is_the_python_loop_bit_for_bit(env_id, torque_hold):
+    compiled, python = (gym.make(env_id, torque_hold=torque_hold).unwrapped for _ in range(2))
+    python._substeps = None
+    actions = np.random.default_rng(4).uniform(-1.0, 1.0, (30, *compiled.action_space.shape))
+    for env in (compiled, python):
+        env.reset(seed=6)
+    for action in actions:
+        out_c, out_p = compiled.step(action), python.step(action)
+        for key in ("qpos", "qvel", "torque", "qacc"):
+            np.testing.assert_array_equal(out_c[4]["ticks"][key], out_p[4]["ticks"][key])
+        np.testing.assert_array_equal(compiled.data.qacc, python.data.qacc)
+        assert out_c[3] == out_p[3]
+    compiled.close()
+    python.close()
 
 
 @pytest.mark.parametrize("env_id", ENV_IDS)
