@@ -1,14 +1,15 @@
-"""Matplotlib figures of the reproduced scenarios, one PNG per scenario, both laws overlaid."""
+"""Matplotlib figures of the reproduced scenarios, one PNG per scenario, both laws overlaid.
+
+The figures are built on :class:`matplotlib.figure.Figure` directly, not through ``pyplot``, so
+importing this module leaves the user's backend alone (e.g. a notebook's inline backend).
+"""
 
 from __future__ import annotations
 
 import os
 
-import matplotlib
-
-matplotlib.use("Agg")
-import matplotlib.pyplot as plt
 import numpy as np
+from matplotlib.figure import Figure
 
 from drrac_gym.robots.puma560 import D3, base_to_paper
 from drrac_gym.scenarios import ScenarioRun
@@ -30,7 +31,8 @@ def degenerate_components(run: ScenarioRun) -> tuple[np.ndarray, np.ndarray]:
 
 def fluctuation_figure(runs: dict[str, ScenarioRun], path: str, title: str) -> str:
     """Figs. 3/4: tip error, v_minᵀq̈ and v_minᵀq̇ against time; first singular contact marked."""
-    fig, axes = plt.subplots(3, 1, figsize=(8, 8), sharex=True)
+    fig = Figure(figsize=(8, 8))
+    axes = fig.subplots(3, 1, sharex=True)
     for name, run in runs.items():
         t = run.trace["time"]
         acc, vel = degenerate_components(run)
@@ -56,7 +58,8 @@ def fluctuation_figure(runs: dict[str, ScenarioRun], path: str, title: str) -> s
 
 def error_figure(runs: dict[str, ScenarioRun], path: str, title: str) -> str:
     """Fig. 5: tip error against time, log scale."""
-    fig, ax = plt.subplots(figsize=(8, 4))
+    fig = Figure(figsize=(8, 4))
+    ax = fig.subplots()
     for name, run in runs.items():
         ax.semilogy(run.trace["time"], np.maximum(run.error, 1e-12), color=COLORS[name],
                     label=LABELS[name])
@@ -72,7 +75,7 @@ def puma_path_figure(runs: dict[str, ScenarioRun], path: str, title: str) -> str
     """Paper Figs. 6–9: the wrist-centre path in the paper's x–y plane with the singular circle
     (radius d3 = 0.15005 m about the joint-1 axis), the position error and the distance from the
     circle against time. A cross marks the first tick with a joint at its limit, if any."""
-    fig = plt.figure(figsize=(11, 5.5))
+    fig = Figure(figsize=(11, 5.5))
     grid = fig.add_gridspec(2, 2, width_ratios=(1.0, 1.3))
     ax_xy = fig.add_subplot(grid[:, 0])
     ax_err = fig.add_subplot(grid[0, 1])
@@ -119,7 +122,8 @@ def puma_path_figure(runs: dict[str, ScenarioRun], path: str, title: str) -> str
 
 def puma_wrist_figure(runs: dict[str, ScenarioRun], path: str, title: str) -> str:
     """Paper Fig. 10: q4, q5 and q6 against time; dotted: first |q5| < 0.01 rad."""
-    fig, axes = plt.subplots(3, 1, figsize=(8, 7), sharex=True)
+    fig = Figure(figsize=(8, 7))
+    axes = fig.subplots(3, 1, sharex=True)
     for name, run in runs.items():
         t, q = run.trace["time"], np.rad2deg(run.trace["qpos"])
         t_q5 = run.first_time(np.abs(run.trace["qpos"][:, 4]) < 0.01)
@@ -136,9 +140,8 @@ def puma_wrist_figure(runs: dict[str, ScenarioRun], path: str, title: str) -> st
     return _save(fig, path)
 
 
-def _save(fig: plt.Figure, path: str) -> str:
+def _save(fig: Figure, path: str) -> str:
     os.makedirs(os.path.dirname(path) or ".", exist_ok=True)
     fig.tight_layout()
     fig.savefig(path, dpi=110)
-    plt.close(fig)
     return path
