@@ -128,17 +128,18 @@ def _reset(env: gym.Env, result: CaseResult) -> None:
         result.errors.append(traceback.format_exc(limit=3))
 
 
-def run_worker(job: tuple[list[tuple[str, str, str, int]], int]) -> dict[str, Any]:
-    """Run the cases ``(env, controller, torque_hold, steps)`` of one worker; its RSS is read
-    after building and warming up every env, and again at the end."""
-    work, seed = job
+def run_worker(job: tuple[list[tuple[str, str, str, int]], int, int]) -> dict[str, Any]:
+    """Run the cases ``(env, controller, torque_hold, steps)`` of one worker with ``warmup``
+    unchecked steps each first; its RSS is read after building and warming up every env, and
+    again at the end."""
+    work, seed, warmup = job
     envs, results = [], []
     for k, (env_id, controller, hold, _) in enumerate(work):
         env = gym.make(env_id, controller=controller, torque_hold=hold)
         result = CaseResult(env_id, controller, hold)
         env.reset(seed=seed + k)
         result.episodes = 1
-        run_case(env, CaseResult(env_id, controller, hold), WARMUP_STEPS,
+        run_case(env, CaseResult(env_id, controller, hold), warmup,
                  np.random.default_rng([seed, k, 1]))
         env.reset(seed=seed + k)
         envs.append(env)
@@ -154,8 +155,10 @@ def run_worker(job: tuple[list[tuple[str, str, str, int]], int]) -> dict[str, An
     return {"results": [asdict(r) for r in results], "rss_start": rss_start, "rss_end": rss_end}
 
 
-def soak(total_steps: int, workers: int = 1, seed: int = 0) -> dict[str, Any]:
-    """Spread ``total_steps`` over :func:`cases` and ``workers`` processes (1: in-process).
+def soak(total_steps: int, workers: int = 1, seed: int = 0, warmup: int = WARMUP_STEPS
+         ) -> dict[str, Any]:
+    """Spread ``total_steps`` over :func:`cases` and ``workers`` processes (1: in-process), after
+    ``warmup`` steps per case.
 
     Returns ``{"results": [CaseResult as dict, ...], "memory": [{"rss_start", "rss_end"} per
     worker], "log_written": bool, "seconds": float}``."""
@@ -163,7 +166,7 @@ def soak(total_steps: int, workers: int = 1, seed: int = 0) -> dict[str, Any]:
     per_case = [total_steps // len(all_cases) + (i < total_steps % len(all_cases))
                 for i in range(len(all_cases))]
     work = [(*c, n) for c, n in zip(all_cases, per_case)]
-    jobs = [(work[w::workers], seed + 1000 * w) for w in range(workers)]
+    jobs = [(work[w::workers], seed + 1000 * w, warmup) for w in range(workers)]
     log_before = os.path.exists(LOG_FILE)
     start = time.perf_counter()
     if workers == 1:

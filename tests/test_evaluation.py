@@ -16,6 +16,7 @@ from drrac_gym.evaluation import (
     evaluate,
     summarize,
     t_quantile_975,
+    validate_config,
 )
 
 SHORT = ["--episodes", "3", "--max-episode-steps", "6", "--no-progress"]
@@ -153,3 +154,9 @@ def test_bad_input_subprocess_has_no_traceback(tmp_path):
     expected = ("drrac-gym evaluate: error: unknown policy 'nope'; allowed: goal, projected, "
                 "detour, or a path to a Stable-Baselines3 .zip")
     assert proc.stderr.strip().splitlines() == [expected]
+
+
+def test_pose_env_accepts_the_base_class_kwargs():
+    """Puma560PoseEnv takes the base env's kwargs through **kwargs; --env-kwargs must too."""
+    validate_config(EvalConfig(env_id="drrac_gym/Puma560Pose-v0", controllers=("drrac",),
+                               policies=("goal",), env_kwargs={"max_speed": 0.1}))

@@ -8,6 +8,8 @@ import math
 
 import numpy as np
 import pytest
+from hypothesis import given, settings
+from hypothesis import strategies as st
 
 from drrac_gym.metrics import (
     METRIC_NAMES,
@@ -410,3 +412,40 @@ def test_decreasing_time():
     trace["time"] = trace["time"][::-1].copy()
     with pytest.raises(ValueError, match="time"):
         metrics(trace)
+
+
+# ----------------------------------------------------------------------------- fuzzing
+@settings(max_examples=60, deadline=None)
+@given(T=st.integers(0, 6), constant=st.booleans(), seed=st.integers(0, 2**32 - 1),
+       bad_tick=st.one_of(st.none(), st.integers(0, 5)),
+       bad_key=st.sampled_from(["ee", "qpos", "qvel", "sigma_min", "degenerate_speed", "torque"]))
+def test_short_constant_and_non_finite_traces_give_plain_values(T, constant, seed, bad_tick,
+                                                                bad_key):
+    """Every metric is None or a finite plain Python value, never NaN; a non-finite entry cuts
+    the trace there and flags a numerical failure."""
+    rng = np.random.default_rng(seed)
+    rows = 1 if constant else T
+    trace = make_trace(
+        T, ee=np.repeat(rng.uniform(-1, 1, (rows, 2)), T // rows if rows else 0, axis=0),
+        qpos=np.repeat(rng.uniform(-3, 3, (rows, 2)), T // rows if rows else 0, axis=0),
+        qvel=np.repeat(rng.uniform(-3, 3, (rows, 2)), T // rows if rows else 0, axis=0),
+        sigma_min=np.repeat(rng.uniform(0, 0.05, rows), T // rows if rows else 0),
+        degenerate_speed=np.repeat(rng.uniform(0, 3, rows), T // rows if rows else 0),
+        torque=np.repeat(rng.uniform(-9, 9, (rows, 2)), T // rows if rows else 0, axis=0),
+    )
+    cut = bad_tick is not None and bad_tick < T
+    if cut:
+        trace[bad_key] = trace[bad_key].copy()
+        trace[bad_key][bad_tick] = np.nan
+    result = metrics(trace, optimal=0.1)
+    assert set(result) == set(METRIC_NAMES)
+    for name, value in result.items():
+        assert value is None or type(value) in (int, float, bool), name
+        assert value is None or math.isfinite(value), name
+    json.dumps(result)
+    assert result["numerical_failure"] == cut
+    if cut:
+        clean = {k: v[:bad_tick] for k, v in trace.items()}
+        assert result == {**metrics(clean, optimal=0.1), "numerical_failure": True}
+    if constant or T < 2:
+        assert result["fluctuation_count"] == 0 and result["fluctuation_amplitude"] == 0.0

@@ -112,18 +112,34 @@ def as_damping(value: object) -> DampingSchedule:
     """Normalise a user ``damping`` argument to a schedule.
 
     A real number ρ >= 0 (not a bool) becomes ``ConstantDamping(ρ)``; a callable is returned
-    unchanged (it must map σ_min to ρ >= 0).
+    unchanged once ``value(0.0)`` has been checked to be a real number ρ >= 0 (so that a schedule
+    class passed instead of an instance, or a function of the wrong kind, fails here rather than
+    at the first control tick).
 
     Raises:
-        ValueError: a negative or non-finite number.
-        TypeError: anything else.
+        ValueError: a negative or non-finite number, or a schedule whose ρ(0) is one.
+        TypeError: anything else, or a callable whose ρ(0) is not a real number.
     """
     if isinstance(value, numbers.Real) and not isinstance(value, bool):
         x = float(value)
         if not math.isfinite(x) or x < 0.0:
             raise ValueError(f"damping must be a finite number >= 0 or a schedule, got {value!r}")
         return ConstantDamping(x)
+    if isinstance(value, type):
+        raise TypeError(f"damping must be a schedule instance, got the class {value.__name__}; "
+                        f"use {value.__name__}()")
     if callable(value):
+        try:
+            rho = value(0.0)
+        except Exception as err:  # noqa: BLE001 (any failure of a user schedule is reported)
+            raise TypeError(f"damping schedule {value!r} must map sigma_min -> rho; "
+                            f"damping(0.0) raised {type(err).__name__}: {err}") from None
+        if isinstance(rho, bool) or not isinstance(rho, numbers.Real):
+            raise TypeError(f"damping schedule {value!r} must return a real number rho >= 0, "
+                            f"damping(0.0) returned {rho!r}")
+        if not (math.isfinite(float(rho)) and rho >= 0.0):
+            raise ValueError(f"damping schedule {value!r} must return a finite rho >= 0, "
+                             f"damping(0.0) returned {rho!r}")
         return value  # type: ignore[return-value]
     raise TypeError(
         "damping must be a finite number >= 0 (constant rho) or a callable schedule "

@@ -374,6 +374,7 @@ class ResolvedAccelerationArmEnv(gym.Env, EzPickle):
     def reset(
         self, *, seed: int | None = None, options: dict[str, Any] | None = None
     ) -> tuple[np.ndarray | dict[str, np.ndarray], dict[str, Any]]:
+        seed = check.seed(seed)
         q0, qd0, goal = self._parse_reset_options(options)
         super().reset(seed=seed)
         if q0 is None:

@@ -144,4 +144,7 @@ class TwoLinkEnv(ResolvedAccelerationArmEnv):
                 return goal
 
     def _inverse_kinematics(self, ee0: np.ndarray, branch: Any) -> np.ndarray:
-        return self.kinematics.inverse(ee0, elbow=1 if branch is None else branch)
+        branch = 1 if branch is None else branch
+        if isinstance(branch, bool) or not isinstance(branch, (int, np.integer)) or branch not in (1, -1):
+            raise ValueError(f"branch must be +1 or -1 (the sign of sin q2), got {branch!r}")
+        return self.kinematics.inverse(ee0, elbow=int(branch))

@@ -70,6 +70,17 @@ def positive_int(name: str, value: Any) -> int:
     return int(value)
 
 
+def seed(value: Any) -> int | None:
+    """A reset seed: None or an integer >= 0 (NumPy integers too, which Gymnasium refuses)."""
+    if value is None:
+        return None
+    if isinstance(value, bool) or not isinstance(value, (int, np.integer)):
+        raise TypeError(f"seed must be None or an integer >= 0, got {type(value).__name__} {value!r}")
+    if value < 0:
+        raise ValueError(f"seed must be None or an integer >= 0, got {value!r}")
+    return int(value)
+
+
 def fraction(name: str, value: Any) -> float:
     value = positive(name, value, allow_zero=True)
     if value > 1.0:

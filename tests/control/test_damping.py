@@ -97,3 +97,17 @@ def test_as_damping_bad_number(value):
 def test_as_damping_bad_type(value):
     with pytest.raises(TypeError, match="damping"):
         as_damping(value)
+
+
+def _raises(sigma):
+    raise RuntimeError("no")
+
+
+@pytest.mark.parametrize("value, error", [
+    (LinWuDamping, TypeError),  # the class, not an instance
+    (lambda sigma: None, TypeError), (lambda sigma: "0.02", TypeError), (_raises, TypeError),
+    (lambda sigma: -0.01, ValueError), (lambda sigma: math.nan, ValueError),
+])
+def test_as_damping_checks_what_a_callable_returns(value, error):
+    with pytest.raises(error, match="damping"):
+        as_damping(value)

@@ -2,6 +2,8 @@
 
 import numpy as np
 import pytest
+from hypothesis import given, settings
+from hypothesis import strategies as st
 
 from drrac_gym.control import (
     ConstantDamping,
@@ -407,3 +409,43 @@ def test_laws_agree_with_the_plain_svd_form(shape, smallest):
         if smallest > 1e-6:
             np.testing.assert_allclose(rac_acceleration(J, a).qdd, np.linalg.pinv(J) @ a,
                                        rtol=0, atol=1e-10 * np.linalg.norm(a) / smallest)
+
+
+# ----------------------------------------------------------------------------- fuzzing
+# Singular values of the kinds that matter: exactly singular, numerically singular, near ρ, large.
+SINGULAR_VALUES = st.one_of(st.just(0.0), st.just(1e-12), st.floats(0.5 * RHO, 2.0 * RHO),
+                            st.floats(1.0, 1e3))
+
+
+@settings(max_examples=60, deadline=None)
+@given(sigma=st.lists(SINGULAR_VALUES, min_size=1, max_size=4), extra_joints=st.integers(0, 1),
+       seed=st.integers(0, 2**32 - 1), damping=st.sampled_from([RHO, LinWuDamping(), 0.0]))
+def test_laws_on_random_jacobians_with_chosen_singular_values(sigma, extra_joints, seed, damping):
+    """Every law gives a finite q̈* that solves its normal equations; the damped ones stay within
+    ‖a‖/(2ρ) (+ the removed ‖w‖), RAC is exact wherever J is numerically invertible."""
+    sigma = sorted(sigma, reverse=True)
+    rng = np.random.default_rng(seed)
+    J, _ = build_jacobian(sigma, len(sigma) + extra_joints, rng)
+    n = J.shape[1]
+    a, qd = rng.standard_normal(len(sigma)), rng.standard_normal(n)
+    results = {
+        "rac": (rac_acceleration(J, a), None),
+        "darac": (darac_acceleration(J, a, damping), None),
+        "drrac": (drrac_acceleration(J, a, qd, damping, DT), qd / DT),
+        "wampler_leifer": (wampler_leifer_acceleration(J, a, qd, damping, 7.0), 7.0 * qd),
+    }
+    for name, (res, w) in results.items():
+        assert np.all(np.isfinite(res.qdd)), name
+        np.testing.assert_allclose(res.sigma, sigma, atol=1e-12 * max(1.0, sigma[0]))
+        rho = res.rho
+        if name != "rac" and rho > 0.0:
+            A = J.T @ J + rho**2 * np.eye(n)
+            rhs = J.T @ a - (0.0 if w is None else rho**2 * w)
+            scale = np.linalg.norm(A, 2) * np.linalg.norm(res.qdd) + np.linalg.norm(rhs)
+            assert residual_ok(A @ res.qdd, rhs, scale), name
+            bound = np.linalg.norm(a) / (2 * rho) + (0.0 if w is None else np.linalg.norm(w))
+            assert np.linalg.norm(res.qdd) <= bound * (1 + 1e-9), name
+        elif name == "darac":  # ρ = 0 exactly: the pseudo-inverse limit, RAC itself
+            np.testing.assert_array_equal(res.qdd, results["rac"][0].qdd)
+    if extra_joints == 0 and sigma[-1] > 1e-6 * sigma[0]:
+        np.testing.assert_allclose(J @ results["rac"][0].qdd, a, atol=1e-6 * np.linalg.norm(a))

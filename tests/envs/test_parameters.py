@@ -3,12 +3,12 @@ documented in its class docstring's Arguments table and every documented one exi
 one is rejected with a TypeError that names it and suggests the right one."""
 
 import dataclasses
-import importlib
 import inspect
 import re
 
 import gymnasium as gym
 import pytest
+from gymnasium.envs.registration import load_env_creator
 
 from drrac_gym import ENV_SPECS
 from drrac_gym.baselines import BASELINES
@@ -17,8 +17,7 @@ from drrac_gym.evaluation import EvalConfig
 
 
 def env_class(env_id):
-    module, _, name = ENV_SPECS[env_id][0].partition(":")
-    return getattr(importlib.import_module(module), name)
+    return load_env_creator(ENV_SPECS[env_id][0])
 
 
 def documented_arguments(cls):

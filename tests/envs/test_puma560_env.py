@@ -212,7 +212,8 @@ def test_bad_constructor_arguments_name_the_parameter(env_id, kwargs, match):
      (POSITION, {"ee0": START, "branch": "right,sideways"}, "branch"),
      (POSITION, {"ee0": START, "branch": 3}, "branch"),
      (POSITION, {"ee0": START, "branch": ("right", "up", "noflip")}, "joint limits"),
-     (POSE, {"ee0": START}, "ee0"), (POSE, {"qd0": [np.nan] * 6}, "qd0")],
+     (POSE, {"ee0": START}, "ee0"), (POSE, {"qd0": [np.nan] * 6}, "qd0"),
+     (POSITION, {"q0": QLIM[:, 1] + 0.1}, "joint limits")],
 )
 def test_bad_reset_options_raise_and_leave_the_env_usable(make_env, env_id, options, match, rollout, assert_same):
     env, fresh = make_env(env_id), make_env(env_id)

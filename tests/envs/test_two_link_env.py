@@ -8,6 +8,7 @@ import pytest
 from gymnasium.utils.env_checker import check_env
 from stable_baselines3.common.env_checker import check_env as sb3_check_env
 
+from drrac_gym.control import LinWuDamping
 from drrac_gym.envs.arm_env import CONTROLLERS
 
 ENV_ID = "drrac_gym/TwoLink-v0"
@@ -143,6 +144,13 @@ def test_unreachable_fraction_controls_the_sampled_goals(make_env):
         ({"damping": -0.1}, ValueError, "damping"),
         ({"damping": "lin-wu"}, TypeError, "damping"),
         ({"render_mode": "ascii"}, ValueError, "render_mode"),
+        ({"kp": ["100", "100"]}, ValueError, "kp"),
+        ({"ticks_per_step": 2.5}, TypeError, "ticks_per_step"),
+        ({"control_period": 1.0, "physics_timestep": 5e-324}, ValueError, "physics_timestep"),
+        ({"control_period": 1.0, "physics_timestep": 1e-6}, ValueError, "at most 10000 times"),
+        ({"damping": LinWuDamping}, TypeError, "damping"),
+        ({"damping": lambda sigma: None}, TypeError, "damping"),
+        ({"damping": lambda sigma: -1.0}, ValueError, "damping"),
     ],
 )
 def test_bad_constructor_arguments_name_the_parameter(kwargs, error, match):
@@ -153,7 +161,8 @@ def test_bad_constructor_arguments_name_the_parameter(kwargs, error, match):
 @pytest.mark.parametrize(
     "action, match",
     [([np.nan, 0.0], "finite"), ([np.inf, 0.0], "finite"), ([0.1, 0.2, 0.3], "shape"),
-     (["a", "b"], "numeric"), (0.5, "shape")],
+     (["a", "b"], "numeric"), (0.5, "shape"), (["0.5", "0.1"], "numeric"),
+     ([True, False], "numeric"), ([10**400, 0], "numeric")],
 )
 def test_bad_actions_raise_and_leave_the_env_usable(make_env, action, match, rollout, assert_same):
     env, fresh = make_env(), make_env()
@@ -169,7 +178,9 @@ def test_bad_actions_raise_and_leave_the_env_usable(make_env, action, match, rol
     [({"q0": [0.0]}, "q0"), ({"q0": [np.nan, 0.0]}, "q0"), ({"qd0": [0.0, np.inf]}, "qd0"),
      ({"goal": [0.1, 0.2, 0.3]}, "goal"), ({"ee0": [0.0, 1.5]}, "ee0"), ({"ee0": "far"}, "ee0"),
      ({"target": [0.0, 0.5]}, "unknown"), ({"q0": [0.0, 1.0], "ee0": [0.0, 0.5]}, "exclusive"),
-     ({"ee0": [0.0, 0.5], "branch": 2}, "elbow")],
+     ({"ee0": [0.0, 0.5], "branch": 2}, "branch"),
+     ({"ee0": [0.0, 0.5], "branch": np.array([1, -1])}, "branch"),
+     ({"qd0": [1e300, 0.0]}, "qd0"), ({"goal": [1e39, 0.0]}, "goal"), ({"q0": [True, False]}, "q0")],
 )
 def test_bad_reset_options_raise_and_leave_the_env_usable(make_env, options, match, rollout, assert_same):
     env, fresh = make_env(), make_env()
