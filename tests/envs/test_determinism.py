@@ -132,9 +132,9 @@ def _same_vector_info(single, batched, k, where):
 
 
 # ----------------------------------------------------------------------------- state on reset
-#: Work arrays that every control tick overwrites before reading them: not episode state.
-SCRATCH = {"_jacp", "_jacr", "_jdotp", "_qdd", "_tau", "_saved_state", "_jacr_dot", "_jac6",
-           "_quat"}
+#: Not episode state: the step-start state that every step overwrites before reading it, and
+#: the memory addresses of the env's own model and data (the compiled physics loop's arguments).
+SCRATCH = {"_saved_state", "_kernel_args"}
 
 
 def snapshot(env):
