@@ -205,9 +205,11 @@ def main(argv: Sequence[str] | None = None) -> int:
     parser.add_argument("--fps", type=float, default=25.0, help="frames per second (about)")
     parser.add_argument("--speed", type=float, default=None, help="playback speed × real time")
     parser.add_argument("--controllers", nargs="+", default=list(COMPARED), metavar="NAME")
+    parser.add_argument("--camera", default=None, help="camera name of the env (default: its own)")
     args = parser.parse_args(argv)
     frames = record_scenario(known[args.scenario], args.out, args.controllers, args.duration,
-                             width=args.size, height=args.size, fps=args.fps, speed=args.speed)
+                             width=args.size, height=args.size, fps=args.fps, speed=args.speed,
+                             camera=args.camera)
     print(f"wrote {args.out}: {frames} frames, {os.path.getsize(args.out) / 1e3:.0f} kB")
     return 0
 

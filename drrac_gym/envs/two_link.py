@@ -95,7 +95,7 @@ class TwoLinkEnv(ResolvedAccelerationArmEnv):
     | `obs_mode` | `"flat"` | `"flat"`: the Box above; `"dict"`: the goal-env Dict (see Observation Space), with `compute_reward` |
     | `render_mode` | `None` | `"rgb_array"`, `"human"` or None |
     | `width`, `height` | `480` | frame size (pixels) |
-    | `camera` | `"top"` | `"top"`, a camera id, or -1 (MuJoCo's free camera) |
+    | `camera` | `"top"` | `"top"`, `"upper"` (the half y > −0.3 m, 1.7× closer), a camera id, or -1 (MuJoCo's free camera) |
     """
 
     xml_file: ClassVar[str] = "two_link.xml"

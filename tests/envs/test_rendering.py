@@ -6,7 +6,7 @@ import pytest
 
 ENVS = ["drrac_gym/TwoLink-v0", "drrac_gym/Puma560Position-v0", "drrac_gym/Puma560Pose-v0"]
 #: Two goals (position part, base frame) in view of every camera of the env.
-GOALS = {2: ([-0.7, -0.5], [0.5, 0.6]), 3: ([0.3, -0.3, 0.4], [-0.35, 0.3, 0.3])}
+GOALS = {2: ([-0.6, 0.1], [0.5, 0.7]), 3: ([0.3, -0.3, 0.4], [-0.35, 0.3, 0.3])}
 
 
 def cameras(env_id):

@@ -8,7 +8,8 @@
   Hinge joints j1, j2 about z, no limits, no friction or damping; motors a1, a2 take joint torque (N m).
   Gravity acts along -z, orthogonal to the plane of motion, so it does no work on the joints.
   Site "ee" is the tip. Euler integration at 0.5 ms, the env's physics_timestep default; no contacts.
-  Rendering: camera "top" (the env's default) looks straight down; <statistic> and <global azimuth
+  Rendering: camera "top" (the env's default) looks straight down on the whole action box; "upper"
+  on the half y > -0.3 m at 1.7 times the scale (the paper's runs, Figs. 3-5); <statistic> and <global azimuth
   elevation> place MuJoCo's free camera (camera=-1, the viewer); the light casts no shadows, so the
   drawn workspace circles do not double on the floor.
 -->
@@ -36,6 +37,7 @@
     <light pos="0 0 3" dir="0 0 -1" directional="true" castshadow="false" diffuse="0.5 0.5 0.5" specular="0.1 0.1 0.1"/>
     <geom name="floor" type="plane" size="3 3 0.01" pos="0 0 -0.05" material="grid"/>
     <camera name="top" pos="0 0 3.2" xyaxes="1 0 0 0 1 0" fovy="45"/>
+    <camera name="upper" pos="0 0.5 1.9" xyaxes="1 0 0 0 1 0" fovy="45"/>
     <geom name="base" type="cylinder" size="0.05 0.03" material="joint"/>
     <body name="link1">
       <joint name="j1"/>
