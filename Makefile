@@ -43,7 +43,7 @@ test: $(VENV)/.dev system-deps
 # The README's GIF: DARAC and DRRAC side by side on the two-link Figs. 3/4 run, at 1/4 speed.
 gif: $(VENV)/.dev system-deps
 	$(PY) -m drrac_gym.video two_link_outside docs/two_link_darac_vs_drrac.gif \
-	  --duration 1.5 --size 320 --fps 25 --speed 0.25 --camera upper
+	  --duration 1.5 --size 320 --fps 25 --speed 0.25
 
 bench: $(VENV)/.dev
 	$(PY) benchmarks/bench.py

@@ -18,17 +18,21 @@ import os
 import sys
 from collections.abc import Callable, Sequence
 from itertools import zip_longest
-from typing import Any
+from typing import TYPE_CHECKING, Any
 
 import numpy as np
 
-from drrac_gym.scenarios import Scenario, scenario_steps
+if TYPE_CHECKING:  # importing the scenarios imports MuJoCo, which fixes its GL backend
+    from drrac_gym.scenarios import Scenario
 
 #: Controllers of a side-by-side scenario video, left to right.
 COMPARED = ("darac", "drrac")
 #: Playback speed (× real time) of scenario videos per env id, default 1. The two-link DARAC arm
 #: fluctuates at about 12 Hz at the boundary: a quarter speed shows it at 3 Hz, sampled at 100 Hz.
 PLAYBACK_SPEED = {"drrac_gym/TwoLink-v0": 0.25}
+#: Camera of scenario videos: both envs name "upper" the part of their workspace where the
+#: paper's runs happen.
+SCENARIO_CAMERA = "upper"
 #: Scenarios shorter than this (s of simulated time) get no video from ``reproduce --video``:
 #: nothing moves visibly (e.g. the 45 ms one-sample removal run).
 MIN_DURATION = 0.5
@@ -159,23 +163,25 @@ def frame_ticks(scenario: Scenario, fps: float, speed: float) -> tuple[int, floa
 def record_scenario(
     scenario: Scenario, path: str, controllers: Sequence[str] = COMPARED,
     duration: float | None = None, *, width: int = 360, height: int = 360, fps: float = 25.0,
-    speed: float | None = None, camera: str | int | None = None,
+    speed: float | None = None, camera: str | int = SCENARIO_CAMERA,
 ) -> int:
     """Record ``scenario`` under each of ``controllers``, side by side and labelled, to ``path``
-    (``.mp4`` or ``.gif``), for ``duration`` s of simulated time (default: the scenario's).
+    (``.mp4`` or ``.gif``), for ``duration`` s of simulated time (default: the scenario's),
+    through ``camera``.
 
     Playback is ``speed`` × real time (default :data:`PLAYBACK_SPEED`, else 1) at about ``fps``:
     each frame is one env step of ``ticks_per_step`` control ticks (:func:`frame_ticks`). With a
     fixed target the trajectory does not depend on how ticks are grouped into steps, so it is the
     run of :func:`~drrac_gym.scenarios.run_scenario`. A run that ends early (numerical failure)
     holds its last frame. Returns the number of frames written."""
+    from drrac_gym.scenarios import scenario_steps
+
     speed = PLAYBACK_SPEED.get(scenario.env_id, 1.0) if speed is None else speed
     if not speed > 0:
         raise ValueError(f"speed must be > 0, got {speed!r}")
     ticks, fps = frame_ticks(scenario, fps, speed)
-    render = {"render_mode": "rgb_array", "width": width, "height": height, "ticks_per_step": ticks}
-    if camera is not None:
-        render["camera"] = camera
+    render = {"render_mode": "rgb_array", "width": width, "height": height,
+              "ticks_per_step": ticks, "camera": camera}
     with contextlib.ExitStack() as stack:
         streams = [stack.enter_context(contextlib.closing(
             scenario_steps(scenario, c, duration, **render))) for c in controllers]
@@ -193,6 +199,9 @@ def record_scenario(
 
 def main(argv: Sequence[str] | None = None) -> int:
     """``python -m drrac_gym.video SCENARIO OUT``: one scenario, DARAC and DRRAC side by side."""
+    from drrac_gym.cli import headless_gl_default
+
+    headless_gl_default()
     from drrac_gym import scenarios
 
     known = {s.name: s for s in (scenarios.TWO_LINK_OUTSIDE, scenarios.TWO_LINK_SINGULAR,
@@ -205,7 +214,7 @@ def main(argv: Sequence[str] | None = None) -> int:
     parser.add_argument("--fps", type=float, default=25.0, help="frames per second (about)")
     parser.add_argument("--speed", type=float, default=None, help="playback speed × real time")
     parser.add_argument("--controllers", nargs="+", default=list(COMPARED), metavar="NAME")
-    parser.add_argument("--camera", default=None, help="camera name of the env (default: its own)")
+    parser.add_argument("--camera", default=SCENARIO_CAMERA, help="camera of the env")
     args = parser.parse_args(argv)
     frames = record_scenario(known[args.scenario], args.out, args.controllers, args.duration,
                              width=args.size, height=args.size, fps=args.fps, speed=args.speed,

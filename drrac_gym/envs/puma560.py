@@ -260,7 +260,7 @@ class Puma560PositionEnv(_Puma560Env):
     | `obs_mode` | `"flat"` | `"flat"`: the Box above; `"dict"`: the goal-env Dict (see Observation Space), with `compute_reward` |
     | `render_mode` | `None` | `"rgb_array"`, `"human"` or None |
     | `width`, `height` | `480` | frame size (pixels) |
-    | `camera` | `"three_quarter"` | `"three_quarter"`, `"top"`, a camera id, or -1 (MuJoCo's free camera) |
+    | `camera` | `"three_quarter"` | `"three_quarter"`, `"top"`, `"upper"` (the top of the d3 cylinder, where the paper's experiments run), a camera id, or -1 (MuJoCo's free camera) |
     """
 
     ee_site: ClassVar[str] = "wrist_centre"
@@ -362,7 +362,7 @@ class Puma560PoseEnv(_Puma560Env):
     | `obs_mode` | `"flat"` | `"flat"`: the Box above; `"dict"`: the goal-env Dict (see Observation Space), with `compute_reward` |
     | `render_mode` | `None` | `"rgb_array"`, `"human"` or None |
     | `width`, `height` | `480` | frame size (pixels) |
-    | `camera` | `"three_quarter"` | `"three_quarter"`, `"top"`, a camera id, or -1 (MuJoCo's free camera) |
+    | `camera` | `"three_quarter"` | `"three_quarter"`, `"top"`, `"upper"` (the top of the d3 cylinder, where the paper's experiments run), a camera id, or -1 (MuJoCo's free camera) |
     """
 
     ee_site: ClassVar[str] = "flange"

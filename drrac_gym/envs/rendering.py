@@ -13,7 +13,7 @@ from itertools import pairwise
 import mujoco
 import numpy as np
 
-GOAL_RGBA = (0.1, 0.85, 0.2, 1.0)
+GOAL_RGBA = (0.1, 0.85, 0.2, 0.6)  # see-through: a pose goal sits on the wrist
 TARGET_RGBA = (0.95, 0.85, 0.1, 1.0)
 BOUNDARY_RGBA = (0.3, 0.3, 0.9, 0.6)
 TRAIL_RGBA = (0.9, 0.3, 0.1, 0.6)

@@ -66,10 +66,12 @@ _VISUALS: dict[int, list[tuple[str, str, tuple[float, ...], str]]] = {
 }
 
 #: Named cameras: (name, eye, look-at point), world frame (m). The shoulder is at z = 0.672 and
-#: the wrist centre reaches 0.877 m from it; the paper's experiments run at z = 0.8 above it.
+#: the wrist centre reaches 0.877 m from it; the paper's experiments run at z = 0.8 above it,
+#: around the top of the d3 cylinder, which "upper" frames.
 CAMERAS = (
     ("three_quarter", (1.75, -1.5, 1.95), (0.0, 0.0, 0.95)),
     ("top", (0.0, 0.0, 3.2), (0.0, 0.0, 0.0)),
+    ("upper", (0.9, -0.75, 1.9), (0.0, 0.0, 1.36)),
 )
 #: MuJoCo's free camera (``camera=-1``, the interactive viewer): it looks at ``center`` from
 #: 1.5 × ``extent`` (m) at this azimuth and elevation (degrees).

@@ -39,6 +39,7 @@
     <geom name="pedestal" class="visual" type="cylinder" size="0.11" fromto="0 0 0 0 0 0.41200000000000003" rgba="0.4 0.4 0.43 1"/>
     <camera name="three_quarter" pos="1.75 -1.5 1.95" xyaxes="0.650791 0.759257 0 -0.302195 0.259025 0.917379" fovy="45"/>
     <camera name="top" pos="0 0 3.2" xyaxes="1.0 0 0 0 1.0 0" fovy="45"/>
+    <camera name="upper" pos="0.9 -0.75 1.9" xyaxes="0.640184 0.768221 0 -0.321581 0.267984 0.908169" fovy="45"/>
     <body name="base" pos="0 0 0.672">
       <site name="base_frame" pos="0 0 0" size="0.01" rgba="0.2 0.8 0.2 1"/>
       <body name="link1" pos="0 0 0" quat="0.7071067811865476 0.7071067811865475 0 0">
