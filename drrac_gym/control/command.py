@@ -75,8 +75,8 @@ def task_acceleration(
 
 def quat_multiply(p: np.ndarray, q: np.ndarray) -> np.ndarray:
     """Hamilton product p ⊗ q of quaternions ``[w, x, y, z]``, shape (4,)."""
-    pw, px, py, pz = p
-    qw, qx, qy, qz = q
+    pw, px, py, pz = np.asarray(p, dtype=float).tolist()  # Python floats: the same IEEE
+    qw, qx, qy, qz = np.asarray(q, dtype=float).tolist()  # products as NumPy's, faster
     return np.array(
         (
             pw * qw - px * qx - py * qy - pz * qz,
@@ -89,7 +89,8 @@ def quat_multiply(p: np.ndarray, q: np.ndarray) -> np.ndarray:
 
 def quat_conjugate(q: np.ndarray) -> np.ndarray:
     """Conjugate (inverse, for a unit quaternion) of ``[w, x, y, z]``: ``[w, −x, −y, −z]``."""
-    return np.array((q[0], -q[1], -q[2], -q[3]))
+    w, x, y, z = np.asarray(q, dtype=float).tolist()
+    return np.array((w, -x, -y, -z))
 
 
 def _check_form(form: str, who: str) -> None:

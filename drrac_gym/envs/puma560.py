@@ -391,13 +391,15 @@ class Puma560PoseEnv(_Puma560Env):
             **self._ezpickle_kwargs, "orientation_error": orientation_error,
             "rotation_scale": rotation_scale,
         }
-        self._quat = np.zeros(4)
 
     # ------------------------------------------------------------------ task hooks
     def _task_state(self) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
-        mujoco.mju_mat2Quat(self._quat, self._site_xmat)
-        quat = -self._quat if self._quat[0] < 0.0 else self._quat
-        x = np.concatenate([self._site_xpos - self._base, quat])
+        x = np.empty(7)
+        np.subtract(self._site_xpos, self._base, out=x[:3])
+        quat = x[3:]
+        mujoco.mju_mat2Quat(quat, self._site_xmat)
+        if quat[0] < 0.0:
+            np.negative(quat, out=quat)
         return x, *self._task_kinematics()
 
     def _task_error(self, x: np.ndarray, target: np.ndarray) -> np.ndarray:
