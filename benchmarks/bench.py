@@ -337,7 +337,8 @@ def main(argv: Sequence[str] | None = None) -> None:
     parser.add_argument("--env", nargs="+", default=list(CONFIGS), choices=list(CONFIGS))
     parser.add_argument("--no-scaling", action="store_true", help="skip table 2")
     parser.add_argument("--scaling-env", default="drrac_gym/TwoLink-v0", choices=list(CONFIGS))
-    parser.add_argument("--episodes", type=int, default=20, help="evaluate: episodes per pair")
+    parser.add_argument("--scaling-reps", type=int, default=3, help="repetitions of table 2")
+    parser.add_argument("--episodes", type=int, default=40, help="evaluate: episodes per pair")
     args = parser.parse_args(argv)
     print(f"command: python benchmarks/bench.py {' '.join(sys.argv[1:])}".rstrip())
     print(f"machine: {machine()}\n")
@@ -354,7 +355,8 @@ def main(argv: Sequence[str] | None = None) -> None:
     if not args.no_scaling:
         print(f"\nscaling, {args.scaling_env} ({VEC_KWARGS} for the vectorised envs), "
               "1 vs 2 processes:\n")
-        print(tabulate(scaling_table(args.scaling_env, args.reps, args.steps, args.episodes),
+        print(tabulate(scaling_table(args.scaling_env, args.scaling_reps, args.steps,
+                                     args.episodes),
                        tablefmt="github",
                        headers=("runner", "unit", "1 process", "2 processes", "ratio", "")))
     print(f"\nmachine at the end: {machine()}")
