@@ -17,7 +17,9 @@ def cameras(env_id):
     return [*names, -1]
 
 
-CASES = [(env_id, camera) for env_id in ENVS for camera in cameras(env_id)]
+# The pose env shares the position env's model and cameras: its default camera is enough.
+CASES = [(env_id, camera) for env_id in ENVS[:2] for camera in cameras(env_id)]
+CASES.append((ENVS[2], "three_quarter"))
 
 
 def goal_option(env, position):
