@@ -98,7 +98,10 @@ class ScriptedPolicy:
         episode_start: Any = None,
         deterministic: bool = True,
     ) -> tuple[np.ndarray, Any]:
-        obs = np.asarray(observation, dtype=float)
+        obs = np.asarray(observation)
+        if obs.dtype.kind not in "iuf":
+            raise ValueError(f"observation must be numeric, got dtype {obs.dtype}")
+        obs = obs.astype(float)
         single = obs.ndim == 1
         batch = obs.reshape(1, -1) if single else obs
         if batch.ndim != 2 or batch.shape[1] != self.obs_dim:
@@ -106,6 +109,8 @@ class ScriptedPolicy:
                 f"observation must have shape ({self.obs_dim},) or (N, {self.obs_dim}), "
                 f"got {obs.shape}"
             )
+        if not np.all(np.isfinite(batch)):
+            raise ValueError("observation must be finite (the envs never return NaN or inf)")
         ee, goal = batch[:, self._ee], batch[:, self._goal]
         targets = np.stack([self.target(e, g) for e, g in zip(ee, goal)])
         actions = self.actions_from_targets(targets, goal)
@@ -153,6 +158,8 @@ class ProjectedGoalPolicy(ScriptedPolicy):
 
     def __init__(self, env: Any, margin: float = DEFAULT_MARGIN) -> None:
         super().__init__(env)
+        if isinstance(margin, bool) or not isinstance(margin, (int, float, np.integer, np.floating)):
+            raise TypeError(f"margin must be a finite number >= 0 (m), got {margin!r}")
         margin = float(margin)
         if not (np.isfinite(margin) and margin >= 0.0):
             raise ValueError(f"margin must be a finite number >= 0, got {margin!r}")

@@ -20,7 +20,11 @@ import numpy as np
 
 from drrac_gym.metrics import concatenate_ticks, episode_metrics
 
-__all__ = ["EpisodeMetrics"]
+__all__ = ["METRIC_THRESHOLDS", "EpisodeMetrics"]
+
+#: The thresholds of :func:`~drrac_gym.metrics.episode_metrics` that ``EpisodeMetrics`` takes.
+METRIC_THRESHOLDS = ("sigma_singular", "fluctuation_delta", "still_speed", "still_angular_speed",
+                     "settle_tolerance")
 
 
 def _joint_range(model: Any) -> np.ndarray | None:
@@ -43,9 +47,10 @@ class EpisodeMetrics(gym.Wrapper):
         env: an env whose ``step`` info has ``ticks``, ``goal``, ``ee``, ``optimal_distance`` and
             ``numerical_failure`` (every drrac_gym env), and whose unwrapped env has
             ``control_period`` and ``position_dim``.
-        **metric_kwargs: thresholds passed on to :func:`episode_metrics` (``sigma_singular``,
-            ``fluctuation_delta``, ...). ``sigma_singular`` defaults to the env's
-            ``singular_band``.
+        **metric_kwargs: thresholds passed on to :func:`episode_metrics`
+            (:data:`METRIC_THRESHOLDS`: ``sigma_singular``, ``fluctuation_delta``, ...), checked
+            here: an unknown name raises ``TypeError``, a bad value ``ValueError``.
+            ``sigma_singular`` defaults to the env's ``singular_band``.
 
     The accumulated trace of the episode so far is available as :attr:`trace` (concatenated).
     """
@@ -56,9 +61,16 @@ class EpisodeMetrics(gym.Wrapper):
         self._control_period = float(base.control_period)
         self._position_dim = int(base.position_dim)
         self._joint_range = _joint_range(getattr(base, "model", None))
+        unknown = sorted(set(metric_kwargs) - set(METRIC_THRESHOLDS))
+        if unknown:
+            raise TypeError(f"EpisodeMetrics got unknown keyword argument(s) {unknown}; allowed: "
+                            f"{', '.join(METRIC_THRESHOLDS)}")
         self._metric_kwargs = dict(metric_kwargs)
         if "sigma_singular" not in self._metric_kwargs and hasattr(base, "singular_band"):
             self._metric_kwargs["sigma_singular"] = float(base.singular_band)
+        # Bad threshold values fail here (ValueError naming them), not at the first episode's end.
+        episode_metrics({}, np.zeros(self._position_dim), 0.0,
+                        control_period=self._control_period, **self._metric_kwargs)
         self._ticks: list[dict[str, np.ndarray]] = []
         self._info0: dict[str, Any] = {}
 

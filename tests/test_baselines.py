@@ -8,6 +8,9 @@ under DRRAC both 0.
 import gymnasium as gym
 import numpy as np
 import pytest
+from hypothesis import given, settings
+from hypothesis import strategies as st
+from hypothesis.extra import numpy as hnp
 
 import drrac_gym  # noqa: F401
 from drrac_gym.baselines import (
@@ -163,3 +166,42 @@ def test_detour_goes_round_the_hole(controller):
     assert not det_m["numerical_failure"]
     assert det_m["excess_distance"] == pytest.approx(0.02, abs=2e-3)
     assert np.hypot(path[:, 0], path[:, 1]).min() > 0.1
+
+
+@pytest.fixture(scope="module")
+def env():
+    env = gym.make(ENV_ID)
+    yield env
+    env.close()
+
+
+@settings(max_examples=30, deadline=None)
+@given(name=st.sampled_from(list(BASELINES)), data=st.data())
+def test_predict_fuzz_bad_observations_are_named_good_ones_give_box_actions(env, name, data):
+    policy = make_baseline(name, env)
+    size = policy.obs_dim
+    good = hnp.arrays(np.float64, st.sampled_from([(size,), (3, size)]), elements=st.floats(-2, 2))
+    bad = st.one_of(
+        hnp.arrays(np.float64, size, elements=st.sampled_from([np.nan, np.inf, 0.5])).filter(
+            lambda a: not np.all(np.isfinite(a))),
+        hnp.arrays(np.float64, hnp.array_shapes(max_dims=3, max_side=5)).filter(
+            lambda a: a.shape[-1:] != (size,) or a.ndim > 2),
+        st.lists(st.text(max_size=2), min_size=size, max_size=size),
+    )
+    obs = data.draw(st.one_of(good, bad))
+    try:
+        action, _ = policy.predict(obs)
+    except ValueError as err:
+        assert "observation" in str(err)
+        assert not (isinstance(obs, np.ndarray) and obs.shape in ((size,), (3, size))
+                    and np.all(np.isfinite(obs)))
+    else:
+        assert action.dtype == np.float32 and np.all(np.abs(action) <= 1.0)
+        assert action.shape == (np.asarray(obs).shape[:-1] + policy.action_space.shape)
+
+
+@pytest.mark.parametrize("margin, error", [("0.02", TypeError), (None, TypeError),
+                                           (True, TypeError), (np.nan, ValueError)])
+def test_bad_margin_is_named(env, margin, error):
+    with pytest.raises(error, match="margin"):
+        ProjectedGoalPolicy(env, margin=margin)

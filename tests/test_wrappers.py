@@ -87,3 +87,15 @@ def test_joint_range_used_when_model_has_limits():
     else:
         assert jr.shape == (model.nv, 2)
     env.close()
+
+
+@pytest.mark.parametrize("kwargs, error, match", [
+    ({"sigma_singlar": 0.1}, TypeError, "sigma_singlar"),
+    ({"fluctuation_delta": 0.0}, ValueError, "fluctuation_delta"),
+    ({"still_speed": float("nan")}, ValueError, "still_speed"),
+])
+def test_bad_thresholds_fail_at_construction_not_at_the_episode_end(kwargs, error, match):
+    env = gym.make("drrac_gym/TwoLink-v0")
+    with pytest.raises(error, match=match):
+        EpisodeMetrics(env, **kwargs)
+    env.close()

@@ -133,7 +133,7 @@ def test_finite_actions_of_any_size_and_dtype_step_finitely(usable, env_id, data
 # ----------------------------------------------------------------------------- reset
 @FUZZ
 @given(env_id=st.sampled_from(ENV_IDS), seed=st.one_of(st.integers(-5, -1), st.floats(0, 10), st.text(max_size=2), st.booleans(),
-                      st.just([1, 2]), st.integers(0, 2**64).map(np.uint64)))
+                      st.just([1, 2]), st.integers(0, 2**64 - 1).map(np.uint64)))
 def test_bad_and_numpy_seeds(usable, env_id, seed):
     env = usable(env_id)
     if isinstance(seed, np.integer):
