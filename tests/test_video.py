@@ -6,7 +6,7 @@ import pytest
 pytest.importorskip("imageio_ffmpeg", reason="needs the 'video' extra")
 import imageio.v3 as iio
 
-from drrac_gym.scenarios import TWO_LINK_OUTSIDE
+from drrac_gym.scenarios import TWO_LINK_OUTSIDE, run_scenario
 from drrac_gym.video import VideoWriter, record_scenario
 
 
@@ -59,3 +59,11 @@ def test_a_run_that_fails_early_holds_its_last_frame(tmp_path):
     assert frames == 9
     rac = iio.imread(path, index=None)[:, :, :48]
     assert np.array_equal(rac[-1], rac[-2])
+
+
+def test_frames_of_a_few_ticks_show_the_same_run_as_the_figures():
+    """record_scenario regroups the control ticks into shorter env steps; with a fixed target
+    the trajectory is bitwise the same, through DARAC's fluctuation."""
+    figure = run_scenario(TWO_LINK_OUTSIDE, "darac", 0.5)
+    video = run_scenario(TWO_LINK_OUTSIDE, "darac", 0.5, ticks_per_step=2)
+    np.testing.assert_array_equal(video.trace["qpos"], figure.trace["qpos"])
