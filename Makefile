@@ -25,11 +25,16 @@ $(VENV)/.dev: pyproject.toml setup.py drrac_gym/envs/_substeps.c constraints.txt
 	$(PIP_INSTALL) -e '.[train,dev]'
 	touch $@ $(VENV)/.base
 
-# Headless rendering (MUJOCO_GL=osmesa) needs Debian's libosmesa6.
+# Headless rendering: MUJOCO_GL=osmesa needs Debian's libosmesa6, MUJOCO_GL=egl libegl1 and an
+# EGL driver (libegl-mesa0: Mesa, software rendering without a GPU).
+GL_PACKAGES_osmesa := libosmesa6
+GL_LIBRARY_osmesa := libOSMesa
+GL_PACKAGES_egl := libegl1 libegl-mesa0
+GL_LIBRARY_egl := libEGL_mesa
 system-deps:
-	@if [ "$(MUJOCO_GL)" = "osmesa" ] && ! ldconfig -p | grep -q libOSMesa; then \
-	  if [ "$$(id -u)" = 0 ]; then apt-get update -qq && apt-get install -y -qq libosmesa6 >/dev/null; \
-	  else echo "headless rendering needs libosmesa6: sudo apt-get install libosmesa6"; fi; fi
+	@if [ -n "$(GL_PACKAGES_$(MUJOCO_GL))" ] && ! ldconfig -p | grep -q "$(GL_LIBRARY_$(MUJOCO_GL))"; then \
+	  if [ "$$(id -u)" = 0 ]; then apt-get update -qq && apt-get install -y -qq $(GL_PACKAGES_$(MUJOCO_GL)) >/dev/null; \
+	  else echo "MUJOCO_GL=$(MUJOCO_GL) needs: sudo apt-get install $(GL_PACKAGES_$(MUJOCO_GL))"; fi; fi
 
 demo: $(VENV)/.base
 	$(VENV)/bin/drrac-gym reproduce --out out/reproduce
