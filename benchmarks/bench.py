@@ -1,6 +1,14 @@
 """drrac-gym performance in one run: env throughput against bare MuJoCo, and scaling over cores.
 
     python benchmarks/bench.py [--reps 5] [--steps 300] [--env ID ...] [--no-scaling]
+    python benchmarks/bench.py --instructions [--env ID ...]      # needs valgrind; ~1 min a run
+
+On a machine shared with other jobs, wall-clock figures move with the load; the ratios are taken
+within one run for that reason. ``--instructions`` gives the overhead ratio without any load
+dependence: valgrind's callgrind counts the instructions of 200 DRRAC env steps of the workload,
+of the bare loop over the same simulated time, and of the start-up alone, and the ratio is
+(env − start-up) ÷ (bare − start-up). (Instructions are not time: NumPy's and Python's code runs
+at a somewhat different rate per instruction than MuJoCo's, so this is a close proxy.)
 
 Table 1, per env × controller (``drrac``, ``darac``, ``rac``, and ``drrac`` once more with the
 physics steps in Python where the compiled loop is built), and Gymnasium's ``Reacher-v5``:
@@ -322,6 +330,52 @@ def scaling_table(env_id: str, reps: int, steps: int, episodes: int) -> list[lis
     return rows
 
 
+# ---------------------------------------------------------------------------- instructions
+def _workload_only(mode: str, env_id: str, steps: int) -> None:
+    """The measured part of one instruction count: ``steps`` env steps of the workload
+    (``env``), the bare loop over the same simulated time (``bare``), or neither (``none``, the
+    start-up that both share)."""
+    work = Workload(env_id, "drrac")
+    base = work.base
+    if mode == "env":
+        work.run(steps)
+    elif mode == "bare":
+        bare = BareLoop(base.model, np.asarray(CONFIGS[env_id][0]))
+        bare.python_loop(steps * base.ticks_per_step * base.substeps)
+
+
+def _callgrind(mode: str, env_id: str, steps: int, pure_python: bool) -> int:
+    """Instructions (valgrind's callgrind ``Ir``) of this script run as ``_workload_only``."""
+    import subprocess
+    import tempfile
+
+    with tempfile.TemporaryDirectory() as tmp:
+        env = {**os.environ, "DRRAC_GYM_PURE_PYTHON": "1" if pure_python else "0"}
+        out = subprocess.run(
+            ["valgrind", "--tool=callgrind", f"--callgrind-out-file={tmp}/cg.out",
+             sys.executable, __file__, "--count-only", mode, env_id, str(steps)],
+            env=env, capture_output=True, text=True, check=True,
+        ).stderr
+    return int(out.rsplit("Collected :", 1)[1].split()[0])
+
+
+def instruction_table(env_ids: Sequence[str], steps: int) -> list[list[str]]:
+    """Overhead ratio in instructions (load-independent): (env − start-up) ÷ (bare − start-up),
+    DRRAC, compiled and Python physics loop."""
+    rows = []
+    for env_id in env_ids:
+        for pure in (False, True) if SUBSTEPS is not None else (True,):
+            none, env, bare = (_callgrind(mode, env_id, steps, pure)
+                               for mode in ("none", "env", "bare"))
+            base = gym.make(env_id).unwrapped
+            ticks = steps * base.ticks_per_step
+            rows.append([env_id.split("/")[-1], "Python" if pure else "C",
+                         f"{(env - none) / ticks / 1e3:.0f}",
+                         f"{(bare - none) / (ticks * base.substeps) / 1e3:.1f}",
+                         f"{(env - none) / (bare - none):.2f}"])
+    return rows
+
+
 def machine() -> str:
     load = os.getloadavg()
     return (f"{platform.processor() or platform.machine()}, {os.cpu_count()} CPUs, Python "
@@ -339,7 +393,20 @@ def main(argv: Sequence[str] | None = None) -> None:
     parser.add_argument("--scaling-env", default="drrac_gym/TwoLink-v0", choices=list(CONFIGS))
     parser.add_argument("--scaling-reps", type=int, default=3, help="repetitions of table 2")
     parser.add_argument("--episodes", type=int, default=40, help="evaluate: episodes per pair")
+    parser.add_argument("--instructions", action="store_true",
+                        help="instead: overhead ratios in instructions, under valgrind (slow)")
+    parser.add_argument("--count-only", nargs=3, metavar=("MODE", "ENV", "STEPS"),
+                        help=argparse.SUPPRESS)
     args = parser.parse_args(argv)
+    if args.count_only:
+        _workload_only(args.count_only[0], args.count_only[1], int(args.count_only[2]))
+        return
+    if args.instructions:
+        print(f"command: python benchmarks/bench.py {' '.join(sys.argv[1:])}")
+        print(tabulate(instruction_table(args.env, 200), tablefmt="github", headers=(
+            "env (drrac)", "physics loop", "k instructions per tick", "bare: k per mj_step",
+            "overhead ratio (instructions)")))
+        return
     print(f"command: python benchmarks/bench.py {' '.join(sys.argv[1:])}".rstrip())
     print(f"machine: {machine()}\n")
     rows = []
