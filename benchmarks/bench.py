@@ -361,14 +361,21 @@ def _callgrind(mode: str, env_id: str, steps: int, pure_python: bool) -> int:
 
 def instruction_table(env_ids: Sequence[str], steps: int) -> list[list[str]]:
     """Overhead ratio in instructions (load-independent): (env − start-up) ÷ (bare − start-up),
-    DRRAC, compiled and Python physics loop."""
+    DRRAC, with the compiled and the Python physics loop; the valgrind runs go two at a time."""
+    from concurrent.futures import ThreadPoolExecutor
+
+    loops = (False, True) if SUBSTEPS is not None else (True,)
+    runs = [(mode, env_id, pure) for env_id in env_ids
+            for mode, pure in [("none", False), ("bare", False), *(("env", p) for p in loops)]]
+    with ThreadPoolExecutor(2) as pool:
+        counts = dict(zip(runs, pool.map(lambda r: _callgrind(r[0], r[1], steps, r[2]), runs)))
     rows = []
     for env_id in env_ids:
-        for pure in (False, True) if SUBSTEPS is not None else (True,):
-            none, env, bare = (_callgrind(mode, env_id, steps, pure)
-                               for mode in ("none", "env", "bare"))
-            base = gym.make(env_id).unwrapped
-            ticks = steps * base.ticks_per_step
+        base = gym.make(env_id).unwrapped
+        ticks = steps * base.ticks_per_step
+        none, bare = counts["none", env_id, False], counts["bare", env_id, False]
+        for pure in loops:
+            env = counts["env", env_id, pure]
             rows.append([env_id.split("/")[-1], "Python" if pure else "C",
                          f"{(env - none) / ticks / 1e3:.0f}",
                          f"{(bare - none) / (ticks * base.substeps) / 1e3:.1f}",
