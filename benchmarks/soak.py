@@ -30,6 +30,7 @@ import argparse
 import gc
 import multiprocessing as mp
 import os
+import sys
 import time
 import traceback
 from dataclasses import asdict, dataclass, field
@@ -128,11 +129,11 @@ def _reset(env: gym.Env, result: CaseResult) -> None:
         result.errors.append(traceback.format_exc(limit=3))
 
 
-def run_worker(job: tuple[list[tuple[str, str, str, int]], int, int]) -> dict[str, Any]:
+def run_worker(job: tuple[list[tuple[str, str, str, int]], int, int, bool]) -> dict[str, Any]:
     """Run the cases ``(env, controller, torque_hold, steps)`` of one worker with ``warmup``
     unchecked steps each first; its RSS is read after building and warming up every env, and
-    again at the end."""
-    work, seed, warmup = job
+    again at the end. With ``progress``, a line on stderr per finished case."""
+    work, seed, warmup, progress = job
     envs, results = [], []
     for k, (env_id, controller, hold, _) in enumerate(work):
         env = gym.make(env_id, controller=controller, torque_hold=hold)
@@ -146,8 +147,13 @@ def run_worker(job: tuple[list[tuple[str, str, str, int]], int, int]) -> dict[st
         results.append(result)
     gc.collect()
     rss_start = rss_bytes()
+    start = time.perf_counter()
     for k, ((_, _, _, steps), env, result) in enumerate(zip(work, envs, results)):
         run_case(env, result, steps, np.random.default_rng([seed, k]))
+        if progress:
+            print(f"seed {seed}: {k + 1}/{len(work)} cases ({result.env} {result.controller} "
+                  f"{result.torque_hold}) after {time.perf_counter() - start:.0f} s",
+                  file=sys.stderr, flush=True)
     gc.collect()
     rss_end = rss_bytes()
     for env in envs:
@@ -155,8 +161,8 @@ def run_worker(job: tuple[list[tuple[str, str, str, int]], int, int]) -> dict[st
     return {"results": [asdict(r) for r in results], "rss_start": rss_start, "rss_end": rss_end}
 
 
-def soak(total_steps: int, workers: int = 1, seed: int = 0, warmup: int = WARMUP_STEPS
-         ) -> dict[str, Any]:
+def soak(total_steps: int, workers: int = 1, seed: int = 0, warmup: int = WARMUP_STEPS,
+         progress: bool = False) -> dict[str, Any]:
     """Spread ``total_steps`` over :func:`cases` and ``workers`` processes (1: in-process), after
     ``warmup`` steps per case.
 
@@ -166,7 +172,7 @@ def soak(total_steps: int, workers: int = 1, seed: int = 0, warmup: int = WARMUP
     per_case = [total_steps // len(all_cases) + (i < total_steps % len(all_cases))
                 for i in range(len(all_cases))]
     work = [(*c, n) for c, n in zip(all_cases, per_case)]
-    jobs = [(work[w::workers], seed + 1000 * w, warmup) for w in range(workers)]
+    jobs = [(work[w::workers], seed + 1000 * w, warmup, progress) for w in range(workers)]
     log_before = os.path.exists(LOG_FILE)
     start = time.perf_counter()
     if workers == 1:
@@ -230,7 +236,7 @@ def main() -> int:
     parser.add_argument("--workers", type=int, default=2)
     parser.add_argument("--seed", type=int, default=0)
     args = parser.parse_args()
-    report = soak(args.steps, args.workers, args.seed)
+    report = soak(args.steps, args.workers, args.seed, progress=True)
     print(format_report(report))
     failed = problems(report)
     print("\n".join(["", "FAIL:", *failed] if failed else ["", "PASS"]))
