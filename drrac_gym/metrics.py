@@ -146,7 +146,8 @@ def concatenate_ticks(ticks: Sequence[Mapping[str, Any]]) -> dict[str, np.ndarra
 
     Every step must have the same keys (``ValueError`` names the key and the step index
     otherwise). An empty sequence gives ``{}``, which :func:`episode_metrics` treats as an empty
-    trace.
+    trace. If the steps carry a boolean ``valid`` array (the envs' padding after a numerical
+    failure), only the valid ticks are kept and ``valid`` itself is dropped.
     """
     if isinstance(ticks, Mapping):
         raise TypeError("ticks: expected a sequence of per-step tick dicts, got a single mapping")
@@ -168,6 +169,12 @@ def concatenate_ticks(ticks: Sequence[Mapping[str, Any]]) -> dict[str, np.ndarra
             out[key] = np.concatenate([np.atleast_1d(p) for p in parts], axis=0)
         except ValueError as exc:
             raise ValueError(f"ticks: key {key!r} cannot be concatenated: {exc}") from None
+    valid = out.pop("valid", None)
+    if valid is not None:
+        if valid.dtype != bool or valid.ndim != 1:
+            raise ValueError("ticks: key 'valid' must be a 1-D boolean array per step")
+        if not valid.all():
+            out = {key: value[valid] for key, value in out.items()}
     return out
 
 

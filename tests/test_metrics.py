@@ -341,6 +341,10 @@ def test_concatenate_ticks():
     assert concatenate_ticks([]) == {}
     with pytest.raises(TypeError, match="ticks"):
         concatenate_ticks(make_trace(2))
+    padded = make_trace(4) | {"valid": np.array([True, True, False, False])}
+    trace = concatenate_ticks([make_trace(3) | {"valid": np.ones(3, bool)}, padded])
+    assert "valid" not in trace and trace["ee"].shape == (5, 2)
+    np.testing.assert_array_equal(trace["time"][3:], padded["time"][:2])
     with pytest.raises(ValueError, match="torque"):
         concatenate_ticks(
             [make_trace(2), {k: v for k, v in make_trace(2).items() if k != "torque"}]

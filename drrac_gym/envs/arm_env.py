@@ -84,6 +84,13 @@ def _index(indices: np.ndarray) -> slice | np.ndarray:
     return indices
 
 
+def _pad_ticks(rows: np.ndarray, length: int) -> np.ndarray:
+    """``rows`` (k, ...) extended with zero rows to (length, ...)."""
+    padded = np.zeros((length, *rows.shape[1:]), dtype=rows.dtype)
+    padded[: rows.shape[0]] = rows
+    return padded
+
+
 def _array_address(array: np.ndarray) -> int:
     """The address of a float64 MjData array's first element (for the compiled loop)."""
     return int(array.__array_interface__["data"][0])
@@ -405,9 +412,11 @@ class ResolvedAccelerationArmEnv(gym.Env, EzPickle):
         self.target = self._target_from_action(action)
         ticks, failed = self._run_ticks(self.target)
         obs, info = self._observe(numerical_failure=failed)
-        in_band = ticks["sigma_min"] < self.singular_band
+        valid = ticks["valid"]
+        n_valid = int(np.count_nonzero(valid))
+        in_band = (ticks["sigma_min"] < self.singular_band) & valid
         degenerate = (
-            float(np.mean(ticks["degenerate_speed"] * in_band)) if in_band.size else 0.0
+            float(np.sum(ticks["degenerate_speed"] * in_band)) / n_valid if n_valid else 0.0
         )
         jump = float(np.linalg.norm(self.target[: self.position_dim] - previous_target[: self.position_dim]))
         terms = {
@@ -686,7 +695,11 @@ class ResolvedAccelerationArmEnv(gym.Env, EzPickle):
         self, k: int, states: np.ndarray, xs: list, results: list, qdds: list, torques: list,
         limit_flags: np.ndarray,
     ) -> dict[str, np.ndarray]:
-        """``info["ticks"]`` of the first ``k`` ticks, stacked from the per-tick records."""
+        """``info["ticks"]`` of the first ``k`` ticks, stacked from the per-tick records.
+
+        Every array has ``ticks_per_step`` rows, so that vector envs can stack them: after a
+        numerical failure at tick ``k`` the rows from ``k`` on are zeros and ``valid`` is False.
+        """
         n, p, mdim, nq = self.n_joints, self.position_dim, self.task_dim, self.model.nq
         nd = self._driven.size
         state = states[:k]
@@ -705,6 +718,9 @@ class ResolvedAccelerationArmEnv(gym.Env, EzPickle):
         }
         if self._has_quat:
             ticks["ee_quat"] = x[:, p:]
+        ticks["valid"] = np.ones(k, dtype=bool)
+        if k < self.ticks_per_step:
+            ticks = {key: _pad_ticks(value, self.ticks_per_step) for key, value in ticks.items()}
         return ticks
 
     def _observe(

@@ -1,6 +1,7 @@
 """Numerical failure and MuJoCo's own warnings: reported in info, the episode truncated with a
 finite observation, and nothing printed or written to MUJOCO_LOG.TXT."""
 
+import gymnasium as gym
 import numpy as np
 import pytest
 
@@ -62,3 +63,44 @@ def test_mujoco_instability_warnings_are_counted_and_every_one_ends_the_step(mak
         counts.append(info["mujoco_warnings"]["badqpos"])
     assert 0 < counts[0] < counts[1] < counts[2]
     assert not any(env.reset(seed=0)[1]["mujoco_warnings"].values())
+
+
+def _blow_up_env(env_id):
+    env = gym.make(env_id, controller="rac", max_episode_steps=None)
+    ee0, goal = BLOW_UPS[env_id]
+    return env, {"ee0": ee0, "goal": goal}, env.unwrapped.action_from_target(goal)
+
+
+@pytest.mark.parametrize("env_id", BLOW_UPS)
+def test_failed_step_pads_its_ticks_to_full_length(silent, env_id):
+    env, options, action = _blow_up_env(env_id)
+    env.reset(seed=0, options=options)
+    info = {"numerical_failure": False}
+    while not info["numerical_failure"]:
+        *_, info = env.step(action)
+    env.close()
+    ticks, length = info["ticks"], env.unwrapped.ticks_per_step
+    assert {value.shape[0] for value in ticks.values()} == {length}
+    valid = ticks["valid"]
+    k = int(np.count_nonzero(valid))
+    assert k < length and valid[:k].all()
+    assert not ticks["time"][k:].any() and ticks["time"][:k].all()
+
+
+@pytest.mark.parametrize("env_id", BLOW_UPS)
+def test_vector_env_stacks_the_infos_of_a_failed_step(silent, env_id):
+    """Gymnasium's vector envs stack each info array into one (num_envs, ...) array."""
+    env, options, action = _blow_up_env(env_id)
+    hold = env.unwrapped.action_from_target(options["ee0"])
+    env.close()
+    envs = gym.vector.SyncVectorEnv([lambda: _blow_up_env(env_id)[0]] * 2)
+    envs.reset(seed=0, options=options)
+    failed = np.zeros(2, dtype=bool)
+    for _ in range(40):
+        *_, infos = envs.step(np.stack([action, hold]))
+        failed |= infos["numerical_failure"]
+        if failed[0]:
+            break
+    envs.close()
+    assert failed[0] and not failed[1]
+    assert infos["ticks"]["valid"].shape == (2, env.unwrapped.ticks_per_step)
