@@ -350,7 +350,9 @@ def _callgrind(mode: str, env_id: str, steps: int, pure_python: bool) -> int:
     import tempfile
 
     with tempfile.TemporaryDirectory() as tmp:
-        env = {**os.environ, "DRRAC_GYM_PURE_PYTHON": "1" if pure_python else "0"}
+        # A fixed hash seed keeps the start-up's instruction count the same from run to run.
+        env = {**os.environ, "DRRAC_GYM_PURE_PYTHON": "1" if pure_python else "0",
+               "PYTHONHASHSEED": "0"}
         out = subprocess.run(
             ["valgrind", "--tool=callgrind", f"--callgrind-out-file={tmp}/cg.out",
              sys.executable, __file__, "--count-only", mode, env_id, str(steps)],
