@@ -162,8 +162,9 @@ class Workload:
             wall += time.perf_counter() - t0
             self.t += 1
             self.failures += info["numerical_failure"]
-            if info["ticks"]["sigma_min"].size:
-                self.min_sigma = min(self.min_sigma, float(info["ticks"]["sigma_min"].min()))
+            sigma_min = info["ticks"]["sigma_min"][info["ticks"].get("valid", slice(None))]
+            if sigma_min.size:
+                self.min_sigma = min(self.min_sigma, float(sigma_min.min()))
             if terminated or truncated:
                 self.env.reset(options=self.options)
                 self.t = 0
@@ -279,8 +280,7 @@ def vec_throughput(make: Callable[[int], object], n_envs: int, actions: list[np.
 
 
 #: Env settings of the vectorised runs: the speed limit keeps DRRAC's sampled starts clear of
-#: numerical failures, whose shorter ``info["ticks"]`` arrays Gymnasium's vector envs cannot
-#: stack (they assume one shape per info array).
+#: numerical failures, so that every run steps the same workload without early resets.
 VEC_KWARGS = {"max_speed": 0.5}
 
 
