@@ -1,0 +1,454 @@
+"""Train PPO, SAC or TD3 (Stable-Baselines3) on a drrac_gym env: ``drrac-gym train`` and
+``python agents/train.py`` (same code, same arguments).
+
+    drrac-gym train --algo sac --env drrac_gym/TwoLink-v0 --controller darac --seed 0 \\
+        --out out/train/sac_darac
+
+Hyperparameters come from ``agents/hyperparams/<algo>.yml`` (or ``--conf-file``), in rl-zoo3's
+format: a mapping from env id to the algorithm's keyword arguments plus rl-zoo3's own keys
+``n_timesteps``, ``policy``, ``n_envs``, ``normalize`` (bool, or a string ``"dict(norm_obs=...,
+norm_reward=...)"``: wrap the env in ``VecNormalize``), ``policy_kwargs`` and
+``replay_buffer_kwargs`` (strings such as ``"dict(net_arch=[128, 128])"``), ``learning_rate``
+(a number or ``"lin_<x>"``, linearly decayed to 0), ``noise_type`` (``"normal"`` or
+``"ornstein-uhlenbeck"``) with ``noise_std`` for the off-policy action noise, and
+``replay_buffer_class`` (``"HerReplayBuffer"``; the env then needs ``obs_mode="dict"``). The same
+file works with ``python -m rl_zoo3.train --algo sac --env drrac_gym/TwoLink-v0 --gym-packages
+drrac_gym --conf-file agents/hyperparams/sac.yml``. ``--hyperparams K=V`` overrides entries.
+
+Outputs in ``--out``: ``model.zip`` (and ``model_vecnormalize.pkl`` with ``normalize``),
+``best_model.zip`` (highest mean evaluation return), ``checkpoints/``, ``evaluations.csv`` (one
+row per evaluation: timesteps, wall time, mean return and the mean of every episode metric of
+:class:`~drrac_gym.wrappers.EpisodeMetrics`), TensorBoard logs in ``tb/`` (the same values under
+``eval/``, plus SB3's own), and ``manifest.json``: env id, env kwargs, algorithm, hyperparameters,
+seed, timesteps, wall time, git commit, package versions and the final evaluation row
+(``--final-eval-episodes`` paired episodes from reset seeds ``--eval-seed`` …, the statistics of
+``drrac-gym evaluate``). ``--save-as PATH.zip`` also copies the model to PATH.zip and the manifest
+to PATH.json (how ``agents/pretrained/`` is filled).
+
+Evaluation episodes are deterministic (``predict(deterministic=True)``) on a separate env from
+reset seeds ``eval_seed + i``, so every evaluation during training sees the same episodes.
+"""
+
+from __future__ import annotations
+
+import argparse
+import csv
+import json
+import os
+import shutil
+import subprocess
+import sys
+import time
+from collections.abc import Sequence
+from typing import Any
+
+import numpy as np
+
+from drrac_gym.agents import HYPERPARAMS_DIR
+
+ALGOS = ("ppo", "sac", "td3")
+#: rl-zoo3 keys this trainer understands besides the algorithm's own keyword arguments.
+ZOO_KEYS = ("n_timesteps", "policy", "n_envs", "normalize", "noise_type", "noise_std")
+#: rl-zoo3 keys it does not support (they raise, instead of being silently ignored).
+UNSUPPORTED_ZOO_KEYS = ("env_wrapper", "frame_stack", "callback", "vec_env_wrapper",
+                        "normalize_kwargs", "policy_delay_steps")
+#: Keyword arguments given as Python expressions (strings) in the yml, as rl-zoo3 allows.
+EXPRESSION_KEYS = ("policy_kwargs", "replay_buffer_kwargs", "normalize")
+
+
+class TrainingError(ValueError):
+    """Bad user input (unknown algorithm, env id, hyperparameter ...): a one-line message."""
+
+
+# ----------------------------------------------------------------------------- hyperparameters
+
+
+def _expression(key: str, value: Any) -> Any:
+    """A yml value written as a Python expression (``"dict(net_arch=[64, 64])"``), evaluated with
+    only ``dict`` and ``torch.nn`` (as ``nn``) in scope."""
+    if not isinstance(value, str):
+        return value
+    import torch
+
+    try:
+        return eval(value, {"__builtins__": {}}, {"dict": dict, "nn": torch.nn})  # noqa: S307
+    except Exception as err:  # noqa: BLE001 (any error in the user's expression)
+        raise TrainingError(f"hyperparameter {key}: cannot evaluate {value!r} ({err})") from None
+
+
+def _linear_schedule(initial: float):
+    def schedule(progress_remaining: float) -> float:
+        return progress_remaining * initial
+
+    return schedule
+
+
+def load_hyperparams(algo: str, env_id: str, conf_file: str | None = None,
+                     overrides: dict[str, Any] | None = None) -> dict[str, Any]:
+    """The yml entry of ``env_id`` for ``algo`` (``agents/hyperparams/<algo>.yml`` unless
+    ``conf_file``), with ``overrides`` applied; values as written (strings not evaluated)."""
+    import yaml
+
+    path = conf_file or os.path.join(HYPERPARAMS_DIR, f"{algo}.yml")
+    try:
+        with open(path) as f:
+            table = yaml.safe_load(f) or {}
+    except OSError as err:
+        raise TrainingError(f"--conf-file: cannot read {path!r} ({err.strerror})") from None
+    if env_id not in table:
+        raise TrainingError(
+            f"no {algo} hyperparameters for {env_id!r} in {path}; it has: {', '.join(table)}"
+        )
+    params = dict(table[env_id])
+    params.update(overrides or {})
+    bad = sorted(set(params) & set(UNSUPPORTED_ZOO_KEYS))
+    if bad:
+        raise TrainingError(f"hyperparameter(s) {bad} are rl-zoo3 features this trainer lacks")
+    return params
+
+
+def algorithm_kwargs(algo: str, params: dict[str, Any], action_dim: int) -> dict[str, Any]:
+    """The algorithm's constructor keyword arguments from the yml entry (rl-zoo3 semantics)."""
+    import stable_baselines3 as sb3
+    from stable_baselines3.common.noise import NormalActionNoise, OrnsteinUhlenbeckActionNoise
+
+    kwargs = {k: v for k, v in params.items() if k not in ZOO_KEYS}
+    for key in ("policy_kwargs", "replay_buffer_kwargs"):
+        if key in kwargs:
+            kwargs[key] = _expression(key, kwargs[key])
+    lr = kwargs.get("learning_rate")
+    if isinstance(lr, str):
+        if not lr.startswith("lin_"):
+            raise TrainingError(f"learning_rate must be a number or 'lin_<x>', got {lr!r}")
+        kwargs["learning_rate"] = _linear_schedule(float(lr[4:]))
+    if "replay_buffer_class" in kwargs:
+        name = kwargs["replay_buffer_class"]
+        if not hasattr(sb3, name):
+            raise TrainingError(f"unknown replay_buffer_class {name!r} (e.g. HerReplayBuffer)")
+        kwargs["replay_buffer_class"] = getattr(sb3, name)
+    noise = params.get("noise_type")
+    if noise is not None:
+        if algo == "ppo":
+            raise TrainingError("noise_type applies to off-policy algorithms (sac, td3) only")
+        std = float(params.get("noise_std", 0.1))
+        classes = {"normal": NormalActionNoise, "ornstein-uhlenbeck": OrnsteinUhlenbeckActionNoise}
+        if noise not in classes:
+            raise TrainingError(f"noise_type must be one of {', '.join(classes)}, got {noise!r}")
+        kwargs["action_noise"] = classes[noise](np.zeros(action_dim), std * np.ones(action_dim))
+    return kwargs
+
+
+# ----------------------------------------------------------------------------- evaluation
+
+
+class _NormalizedPolicy:
+    """``predict`` of a model trained under ``VecNormalize``, on raw observations."""
+
+    def __init__(self, model: Any, vec_normalize: Any) -> None:
+        self.model, self.vec_normalize = model, vec_normalize
+
+    def predict(self, observation: Any, state: Any = None, episode_start: Any = None,
+                deterministic: bool = True) -> tuple[np.ndarray, Any]:
+        obs = self.vec_normalize.normalize_obs(observation)
+        return self.model.predict(obs, state, episode_start, deterministic)
+
+
+def _metric_means(rows: Sequence[dict[str, Any]]) -> dict[str, float]:
+    """Mean over episodes of every numeric entry of the rows but the goal's coordinates (None
+    values left out)."""
+    means = {}
+    for key in rows[0]:
+        if key.startswith("goal_"):
+            continue
+        values = [float(r[key]) for r in rows
+                  if isinstance(r.get(key), (int, float, bool, np.number))]
+        if values:
+            means[key] = float(np.mean(values))
+    return means
+
+
+def make_eval_callback(env_id: str, env_kwargs: dict[str, Any], out_dir: str, eval_freq: int,
+                       episodes: int, seed: int):
+    """An SB3 callback that every ``eval_freq`` timesteps runs ``episodes`` deterministic episodes
+    (reset seeds ``seed + i``) under :class:`~drrac_gym.wrappers.EpisodeMetrics`, logs the mean
+    return and metrics under ``eval/``, appends them to ``evaluations.csv`` and keeps
+    ``best_model.zip``."""
+    import gymnasium as gym
+    from stable_baselines3.common.callbacks import BaseCallback
+
+    from drrac_gym.evaluation import run_episode
+    from drrac_gym.wrappers import EpisodeMetrics
+
+    class MetricsEvalCallback(BaseCallback):
+        def _init_callback(self) -> None:
+            self.env = EpisodeMetrics(gym.make(env_id, **env_kwargs))
+            self.last, self.best, self.start = 0, -np.inf, time.time()
+            self.csv_path = os.path.join(out_dir, "evaluations.csv")
+            self.rows: list[dict[str, Any]] = []
+
+        def _on_step(self) -> bool:
+            if self.num_timesteps - self.last >= eval_freq:
+                self.last = self.num_timesteps
+                self.evaluate()
+            return True
+
+        def _on_training_end(self) -> None:
+            if self.num_timesteps != self.last:
+                self.evaluate()
+            self.env.close()
+
+        def evaluate(self) -> None:
+            vn = self.model.get_vec_normalize_env()
+            policy = self.model if vn is None else _NormalizedPolicy(self.model, vn)
+            episodes_rows = [run_episode(self.env, policy, seed + i) for i in range(episodes)]
+            means = _metric_means(episodes_rows)
+            for key, value in means.items():
+                self.logger.record(f"eval/{key}", value)
+            self.logger.dump(self.num_timesteps)
+            row = {"timesteps": self.num_timesteps,
+                   "wall_time_s": round(time.time() - self.start, 1), **means}
+            self.rows.append(row)
+            with open(self.csv_path, "w", newline="") as f:
+                writer = csv.DictWriter(f, fieldnames=list(row))
+                writer.writeheader()
+                writer.writerows(self.rows)
+            if means["return"] > self.best:
+                self.best = means["return"]
+                self.model.save(os.path.join(out_dir, "best_model.zip"))
+
+    return MetricsEvalCallback()
+
+
+# ----------------------------------------------------------------------------- provenance
+
+
+def _git_commit() -> dict[str, Any]:
+    here = os.path.dirname(os.path.abspath(__file__))
+    try:
+        commit = subprocess.run(["git", "rev-parse", "HEAD"], cwd=here, capture_output=True,
+                                text=True, check=True).stdout.strip()
+        dirty = subprocess.run(["git", "status", "--porcelain", "--untracked-files=no"],
+                               cwd=here, capture_output=True, text=True, check=True).stdout
+    except (OSError, subprocess.CalledProcessError):
+        return {"commit": None, "dirty": None}
+    return {"commit": commit, "dirty": bool(dirty.strip())}
+
+
+def _versions() -> dict[str, str]:
+    from importlib.metadata import PackageNotFoundError, version
+
+    out = {}
+    for name in ("drrac-gym", "stable-baselines3", "torch", "gymnasium", "mujoco", "numpy"):
+        try:
+            out[name] = version(name)
+        except PackageNotFoundError:
+            continue
+    return out
+
+
+def final_evaluation(model_path: str, env_id: str, controller: str, env_kwargs: dict[str, Any],
+                     algo: str, episodes: int, seed: int) -> dict[str, Any]:
+    """The ``drrac-gym evaluate`` statistics (n, mean, 95 % interval per metric) of the saved
+    model over ``episodes`` paired episodes from reset seed ``seed``."""
+    from drrac_gym.evaluation import EvalConfig, evaluate, summarize
+
+    config = EvalConfig(env_id=env_id, controllers=(controller,), policies=(model_path,),
+                        episodes=episodes, seed=seed, env_kwargs=env_kwargs, algo=algo)
+    stats = summarize(evaluate(config))
+    return {rec["metric"]: {k: rec[k] for k in ("n", "mean", "ci_low", "ci_high")}
+            for rec in stats["summary"]}
+
+
+# ----------------------------------------------------------------------------- training
+
+
+def train(args: argparse.Namespace) -> dict[str, Any]:
+    """Train as the parsed arguments say; returns the manifest (also written to the out dir)."""
+    import gymnasium as gym
+    import stable_baselines3 as sb3
+    import torch
+    from stable_baselines3.common.callbacks import CallbackList, CheckpointCallback
+    from stable_baselines3.common.env_util import make_vec_env
+    from stable_baselines3.common.vec_env import DummyVecEnv, SubprocVecEnv, VecNormalize
+
+    import drrac_gym  # noqa: F401  (registers the envs)
+    from drrac_gym.evaluation import parse_env_kwargs
+
+    algo = args.algo.lower()
+    if algo not in ALGOS:
+        raise TrainingError(f"unknown algorithm {args.algo!r}; allowed: {', '.join(ALGOS)}")
+    if args.env not in gym.registry:
+        raise TrainingError(f"unknown env id {args.env!r}; allowed: {', '.join(drrac_gym.ENV_SPECS)}")
+    env_kwargs = parse_json_or_pairs("--env-kwargs", args.env_kwargs)
+    if "controller" in env_kwargs:
+        raise TrainingError("--env-kwargs: give the controller with --controller")
+    env_kwargs = {"controller": args.controller, **env_kwargs}
+    try:
+        gym.make(args.env, **env_kwargs).close()
+    except (TypeError, ValueError) as err:
+        raise TrainingError(f"--env-kwargs: {' '.join(str(err).split())}") from None
+    overrides = parse_env_kwargs(args.hyperparams or [])
+    params = load_hyperparams(algo, args.env, args.conf_file, overrides)
+    timesteps = int(float(args.timesteps if args.timesteps is not None else params["n_timesteps"]))
+    n_envs = int(args.n_envs if args.n_envs is not None else params.get("n_envs", 1))
+
+    torch.set_num_threads(args.threads)
+    os.makedirs(args.out, exist_ok=True)
+    vec_env = make_vec_env(args.env, n_envs=n_envs, seed=args.seed, env_kwargs=env_kwargs,
+                           vec_env_cls=SubprocVecEnv if n_envs > 1 else DummyVecEnv)
+    normalize = _expression("normalize", params.get("normalize", False))
+    if normalize:
+        vec_env = VecNormalize(vec_env, **(normalize if isinstance(normalize, dict) else {}),
+                               gamma=params.get("gamma", 0.99))
+    action_dim = int(np.prod(vec_env.action_space.shape))
+    kwargs = algorithm_kwargs(algo, params, action_dim)
+    tb_dir = os.path.join(args.out, "tb") if _has_tensorboard() else None
+    model = getattr(sb3, algo.upper())(params.get("policy", "MlpPolicy"), vec_env, seed=args.seed,
+                                       device="cpu", verbose=args.verbose,
+                                       tensorboard_log=tb_dir, **kwargs)
+    callbacks = [make_eval_callback(args.env, env_kwargs, args.out, args.eval_freq,
+                                    args.eval_episodes, args.eval_seed)]
+    if args.checkpoint_freq > 0:
+        callbacks.append(CheckpointCallback(
+            max(args.checkpoint_freq // n_envs, 1), os.path.join(args.out, "checkpoints"),
+            name_prefix=algo, save_vecnormalize=bool(normalize)))
+    start = time.time()
+    model.learn(timesteps, callback=CallbackList(callbacks), progress_bar=args.progress,
+                tb_log_name=algo)
+    wall = time.time() - start
+    model_path = os.path.join(args.out, "model.zip")
+    model.save(model_path)
+    if normalize:
+        vec_env.save(os.path.join(args.out, "model_vecnormalize.pkl"))
+    vec_env.close()
+
+    manifest: dict[str, Any] = {
+        "env_id": args.env, "env_kwargs": env_kwargs, "algorithm": algo.upper(),
+        "hyperparameters": params, "seed": args.seed, "timesteps": int(model.num_timesteps),
+        "n_envs": n_envs, "wall_time_s": round(wall, 1), "git": _git_commit(),
+        "versions": _versions(),
+        "command": "drrac-gym train " + " ".join(_command_args(args)),
+    }
+    if args.final_eval_episodes > 0 and not normalize:
+        manifest["evaluation"] = {
+            "episodes": args.final_eval_episodes, "seed": args.eval_seed,
+            "summary": final_evaluation(model_path, args.env, args.controller,
+                                        {k: v for k, v in env_kwargs.items() if k != "controller"},
+                                        algo, args.final_eval_episodes, args.eval_seed),
+        }
+    with open(os.path.join(args.out, "manifest.json"), "w") as f:
+        json.dump(manifest, f, indent=2, default=str)
+        f.write("\n")
+    if args.save_as:
+        stem = args.save_as[:-4] if args.save_as.endswith(".zip") else args.save_as
+        os.makedirs(os.path.dirname(stem) or ".", exist_ok=True)
+        shutil.copyfile(model_path, stem + ".zip")
+        shutil.copyfile(os.path.join(args.out, "manifest.json"), stem + ".json")
+    return manifest
+
+
+def _has_tensorboard() -> bool:
+    try:
+        import tensorboard  # noqa: F401
+    except ImportError:
+        return False
+    return True
+
+
+def _command_args(args: argparse.Namespace) -> list[str]:
+    """The arguments that reproduce this run (algorithm, env, controller, kwargs, seed, ...)."""
+    out = ["--algo", args.algo, "--env", args.env, "--controller", args.controller,
+           "--seed", str(args.seed)]
+    if args.env_kwargs:
+        out += ["--env-kwargs", *[f"'{a}'" for a in args.env_kwargs]]
+    for flag, value in (("--timesteps", args.timesteps), ("--n-envs", args.n_envs),
+                        ("--conf-file", args.conf_file)):
+        if value is not None:
+            out += [flag, str(value)]
+    if args.hyperparams:
+        out += ["--hyperparams", *[f"'{a}'" for a in args.hyperparams]]
+    return out
+
+
+def parse_json_or_pairs(name: str, items: Sequence[str] | None) -> dict[str, Any]:
+    """``--env-kwargs``: one JSON object (``'{"max_speed": 0.5}'``) or ``K=V`` pairs (Python
+    literals, as ``drrac-gym evaluate``)."""
+    from drrac_gym.evaluation import EvaluationError, parse_env_kwargs
+
+    items = list(items or [])
+    if len(items) == 1 and items[0].lstrip().startswith("{"):
+        try:
+            value = json.loads(items[0])
+        except json.JSONDecodeError as err:
+            raise TrainingError(f"{name}: invalid JSON ({err})") from None
+        if not isinstance(value, dict):
+            raise TrainingError(f"{name}: expected a JSON object, got {items[0]!r}")
+        return value
+    try:
+        return parse_env_kwargs(items)
+    except EvaluationError as err:
+        raise TrainingError(str(err).replace("--env-kwargs", name)) from None
+
+
+# ----------------------------------------------------------------------------- command line
+
+
+def add_arguments(parser: argparse.ArgumentParser) -> None:
+    """The arguments of ``drrac-gym train`` / ``agents/train.py``."""
+    from drrac_gym.envs.arm_env import CONTROLLERS
+
+    parser.add_argument("--algo", default="sac", help=f"one of {', '.join(ALGOS)} (default sac)")
+    parser.add_argument("--env", default="drrac_gym/TwoLink-v0", help="env id")
+    parser.add_argument("--controller", default="drrac", choices=CONTROLLERS,
+                        help="low-level controller (default drrac)")
+    parser.add_argument("--env-kwargs", nargs="*", default=[], metavar="KWARGS",
+                        help="env kwargs: one JSON object, or K=V pairs (Python literals)")
+    parser.add_argument("--seed", type=int, default=0, help="training seed")
+    parser.add_argument("--n-envs", type=int, default=None,
+                        help="parallel envs (SubprocVecEnv when > 1; default: the yml's n_envs)")
+    parser.add_argument("--timesteps", type=float, default=None,
+                        help="total timesteps (default: the yml's n_timesteps)")
+    parser.add_argument("--conf-file", default=None,
+                        help="hyperparameter yml (default: agents/hyperparams/<algo>.yml)")
+    parser.add_argument("--hyperparams", nargs="*", default=[], metavar="K=V",
+                        help="override yml entries, e.g. learning_starts=100")
+    parser.add_argument("--out", default="out/train", help="output directory")
+    parser.add_argument("--save-as", default=None, metavar="PATH.zip",
+                        help="also copy the model to PATH.zip and the manifest to PATH.json")
+    parser.add_argument("--eval-freq", type=int, default=10_000, help="timesteps between evaluations")
+    parser.add_argument("--eval-episodes", type=int, default=20, help="episodes per evaluation")
+    parser.add_argument("--eval-seed", type=int, default=100_000,
+                        help="evaluation episode i uses reset seed EVAL_SEED + i")
+    parser.add_argument("--final-eval-episodes", type=int, default=100,
+                        help="episodes of the final evaluation in the manifest (0: none)")
+    parser.add_argument("--checkpoint-freq", type=int, default=25_000,
+                        help="timesteps between checkpoints (0: none)")
+    parser.add_argument("--threads", type=int, default=1, help="torch threads")
+    parser.add_argument("--progress", action=argparse.BooleanOptionalAction, default=True,
+                        help="progress bar (tqdm + rich)")
+    parser.add_argument("--verbose", type=int, default=0, help="SB3 verbosity")
+
+
+def run(args: argparse.Namespace) -> int:
+    try:
+        manifest = train(args)
+    except TrainingError as err:
+        print(f"drrac-gym train: error: {err}", file=sys.stderr)
+        return 2
+    summary = manifest.get("evaluation", {}).get("summary", {})
+    line = ", ".join(f"{m} {summary[m]['mean']:.4g}" for m in
+                     ("return", "fluctuation_count", "excess_distance") if m in summary)
+    print(f"trained {manifest['algorithm']} for {manifest['timesteps']} steps in "
+          f"{manifest['wall_time_s']} s -> {os.path.join(args.out, 'model.zip')}"
+          + (f"; final evaluation: {line}" if line else ""))
+    return 0
+
+
+def main(argv: Sequence[str] | None = None) -> int:
+    parser = argparse.ArgumentParser(prog="agents/train.py", description=__doc__.split("\n")[0])
+    add_arguments(parser)
+    return run(parser.parse_args(argv))
+
+
+if __name__ == "__main__":
+    sys.exit(main())
