@@ -219,6 +219,21 @@ def make_eval_callback(env_id: str, env_kwargs: dict[str, Any], out_dir: str, ev
     return MetricsEvalCallback()
 
 
+def make_wall_time_stop(minutes: float):
+    """An SB3 callback that ends training after ``minutes`` of wall time (the manifest then
+    records the timesteps reached; retrain with ``--timesteps`` that number)."""
+    from stable_baselines3.common.callbacks import BaseCallback
+
+    class StopOnWallTime(BaseCallback):
+        def _on_training_start(self) -> None:
+            self.deadline = time.time() + 60.0 * minutes
+
+        def _on_step(self) -> bool:
+            return time.time() < self.deadline
+
+    return StopOnWallTime()
+
+
 # ----------------------------------------------------------------------------- provenance
 
 
@@ -312,6 +327,8 @@ def train(args: argparse.Namespace) -> dict[str, Any]:
         callbacks.append(CheckpointCallback(
             max(args.checkpoint_freq // n_envs, 1), os.path.join(args.out, "checkpoints"),
             name_prefix=algo, save_vecnormalize=bool(normalize)))
+    if args.max_minutes is not None:
+        callbacks.append(make_wall_time_stop(args.max_minutes))
     start = time.time()
     model.learn(timesteps, callback=CallbackList(callbacks), progress_bar=args.progress,
                 tb_log_name=algo)
@@ -395,11 +412,11 @@ def parse_json_or_pairs(name: str, items: Sequence[str] | None) -> dict[str, Any
 
 def add_arguments(parser: argparse.ArgumentParser) -> None:
     """The arguments of ``drrac-gym train`` / ``agents/train.py``."""
-    from drrac_gym.envs.arm_env import CONTROLLERS
+    from drrac_gym.control import LAW_NAMES
 
     parser.add_argument("--algo", default="sac", help=f"one of {', '.join(ALGOS)} (default sac)")
     parser.add_argument("--env", default="drrac_gym/TwoLink-v0", help="env id")
-    parser.add_argument("--controller", default="drrac", choices=CONTROLLERS,
+    parser.add_argument("--controller", default="drrac", choices=LAW_NAMES,
                         help="low-level controller (default drrac)")
     parser.add_argument("--env-kwargs", nargs="*", default=[], metavar="KWARGS",
                         help="env kwargs: one JSON object, or K=V pairs (Python literals)")
@@ -423,6 +440,8 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
                         help="episodes of the final evaluation in the manifest (0: none)")
     parser.add_argument("--checkpoint-freq", type=int, default=25_000,
                         help="timesteps between checkpoints (0: none)")
+    parser.add_argument("--max-minutes", type=float, default=None,
+                        help="stop training after this much wall time (min)")
     parser.add_argument("--threads", type=int, default=1, help="torch threads")
     parser.add_argument("--progress", action=argparse.BooleanOptionalAction, default=True,
                         help="progress bar (tqdm + rich)")

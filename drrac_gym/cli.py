@@ -1,4 +1,4 @@
-"""The ``drrac-gym`` command: ``list``, ``reproduce`` and ``evaluate``."""
+"""The ``drrac-gym`` command: ``list``, ``reproduce``, ``evaluate`` and ``train``."""
 
 from __future__ import annotations
 
@@ -79,6 +79,27 @@ def _add_evaluate(sub: argparse._SubParsersAction) -> None:
     ev.set_defaults(run=_evaluate)
 
 
+def _add_train(sub: argparse._SubParsersAction) -> None:
+    """``drrac-gym train``: the code of ``agents/train.py`` (shipped as ``drrac_gym.agents``),
+    imported only when the command runs (it needs the ``train`` extra)."""
+
+    def run(args: argparse.Namespace) -> int:
+        from drrac_gym.agents.train import run as train
+
+        return train(args)
+
+    tr = sub.add_parser(
+        "train", help="train PPO / SAC / TD3 (Stable-Baselines3) on an env",
+        description="Train with the hyperparameters of agents/hyperparams/<algo>.yml (rl-zoo3 "
+        "format) and write the model, checkpoints, evaluations and a manifest.",
+    )
+    tr.__class__ = _OneLineErrorParser
+    from drrac_gym.agents.train import add_arguments
+
+    add_arguments(tr)
+    tr.set_defaults(run=run)
+
+
 def build_parser() -> argparse.ArgumentParser:
     parser = argparse.ArgumentParser(prog="drrac-gym", description=__doc__)
     sub = parser.add_subparsers(dest="command", required=True)
@@ -92,6 +113,7 @@ def build_parser() -> argparse.ArgumentParser:
                      "(needs the 'video' extra)")
     rep.set_defaults(run=_reproduce)
     _add_evaluate(sub)
+    _add_train(sub)
     return parser
 
 

@@ -1,44 +1,26 @@
 # SAC hyperparameters in rl-zoo3's format (keyed by env id); used by `drrac-gym train --algo sac`
 # and by `python -m rl_zoo3.train --algo sac --env ID --gym-packages drrac_gym --conf-file ...`.
-# Small networks: the shipped policies are trained on 2 shared CPU cores in <= 30 min each.
-drrac_gym/TwoLink-v0:
-  n_timesteps: !!float 1e5
+# Small networks and half a gradient step per env step: the shipped policies were trained on a
+# shared 2-core CPU in <= 30 min each (see agents/pretrained/*.json).
+drrac_gym/TwoLink-v0: &sac
+  n_timesteps: !!float 6e4
   policy: MlpPolicy
-  learning_rate: !!float 7.3e-4
-  buffer_size: 300000
+  learning_rate: !!float 1e-3
+  buffer_size: 100000
   batch_size: 256
-  learning_starts: 5000
-  gamma: 0.98
+  learning_starts: 2000
+  gamma: 0.95
   tau: 0.02
   train_freq: 8
-  gradient_steps: 8
-  ent_coef: auto
-  policy_kwargs: "dict(net_arch=[128, 128])"
+  gradient_steps: 4
+  ent_coef: auto_0.1
+  policy_kwargs: "dict(net_arch=[64, 64])"
 
 drrac_gym/Puma560Position-v0:
-  n_timesteps: !!float 8e4
-  policy: MlpPolicy
-  learning_rate: !!float 7.3e-4
-  buffer_size: 300000
-  batch_size: 256
-  learning_starts: 5000
-  gamma: 0.98
-  tau: 0.02
-  train_freq: 8
-  gradient_steps: 8
-  ent_coef: auto
-  policy_kwargs: "dict(net_arch=[128, 128])"
+  <<: *sac
+  n_timesteps: !!float 5e4
 
 drrac_gym/Puma560Pose-v0:
+  <<: *sac
   n_timesteps: !!float 2e5
-  policy: MlpPolicy
-  learning_rate: !!float 7.3e-4
-  buffer_size: 300000
-  batch_size: 256
-  learning_starts: 5000
-  gamma: 0.98
-  tau: 0.02
-  train_freq: 8
-  gradient_steps: 8
-  ent_coef: auto
   policy_kwargs: "dict(net_arch=[256, 256])"

@@ -1,0 +1,23 @@
+# PPO hyperparameters in rl-zoo3's format (keyed by env id); `drrac-gym train --algo ppo`.
+# Not tuned as far as the SAC ones (no PPO policy is shipped); VecNormalize on observations.
+drrac_gym/TwoLink-v0: &ppo
+  n_timesteps: !!float 3e5
+  policy: MlpPolicy
+  n_envs: 4
+  normalize: "dict(norm_obs=True, norm_reward=False)"
+  n_steps: 512
+  batch_size: 128
+  n_epochs: 10
+  learning_rate: lin_3e-4
+  gamma: 0.98
+  gae_lambda: 0.95
+  clip_range: 0.2
+  ent_coef: 0.0
+  policy_kwargs: "dict(log_std_init=-1.0, ortho_init=False, activation_fn=nn.ReLU, net_arch=dict(pi=[128, 128], vf=[128, 128]))"
+
+drrac_gym/Puma560Position-v0:
+  <<: *ppo
+
+drrac_gym/Puma560Pose-v0:
+  <<: *ppo
+  n_timesteps: !!float 1e6

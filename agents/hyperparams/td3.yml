@@ -1,0 +1,24 @@
+# TD3 hyperparameters in rl-zoo3's format (keyed by env id); `drrac-gym train --algo td3`.
+drrac_gym/TwoLink-v0: &td3
+  n_timesteps: !!float 1e5
+  policy: MlpPolicy
+  learning_rate: !!float 1e-3
+  buffer_size: 300000
+  batch_size: 256
+  learning_starts: 5000
+  gamma: 0.98
+  tau: 0.005
+  train_freq: 8
+  gradient_steps: 8
+  noise_type: normal
+  noise_std: 0.1
+  policy_kwargs: "dict(net_arch=[128, 128])"
+
+drrac_gym/Puma560Position-v0:
+  <<: *td3
+  n_timesteps: !!float 8e4
+
+drrac_gym/Puma560Pose-v0:
+  <<: *td3
+  n_timesteps: !!float 2e5
+  policy_kwargs: "dict(net_arch=[256, 256])"
