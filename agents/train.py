@@ -141,18 +141,6 @@ def algorithm_kwargs(algo: str, params: dict[str, Any], action_dim: int) -> dict
 # ----------------------------------------------------------------------------- evaluation
 
 
-class _NormalizedPolicy:
-    """``predict`` of a model trained under ``VecNormalize``, on raw observations."""
-
-    def __init__(self, model: Any, vec_normalize: Any) -> None:
-        self.model, self.vec_normalize = model, vec_normalize
-
-    def predict(self, observation: Any, state: Any = None, episode_start: Any = None,
-                deterministic: bool = True) -> tuple[np.ndarray, Any]:
-        obs = self.vec_normalize.normalize_obs(observation)
-        return self.model.predict(obs, state, episode_start, deterministic)
-
-
 def _metric_means(rows: Sequence[dict[str, Any]]) -> dict[str, float]:
     """Mean over episodes of every numeric entry of the rows but the goal's coordinates (None
     values left out)."""
@@ -176,7 +164,7 @@ def make_eval_callback(env_id: str, env_kwargs: dict[str, Any], out_dir: str, ev
     import gymnasium as gym
     from stable_baselines3.common.callbacks import BaseCallback
 
-    from drrac_gym.evaluation import run_episode
+    from drrac_gym.evaluation import NormalizedPolicy, run_episode
     from drrac_gym.wrappers import EpisodeMetrics
 
     class MetricsEvalCallback(BaseCallback):
@@ -199,7 +187,7 @@ def make_eval_callback(env_id: str, env_kwargs: dict[str, Any], out_dir: str, ev
 
         def evaluate(self) -> None:
             vn = self.model.get_vec_normalize_env()
-            policy = self.model if vn is None else _NormalizedPolicy(self.model, vn)
+            policy = self.model if vn is None else NormalizedPolicy(self.model, vn)
             episodes_rows = [run_episode(self.env, policy, seed + i) for i in range(episodes)]
             means = _metric_means(episodes_rows)
             for key, value in means.items():
@@ -307,6 +295,7 @@ def train(args: argparse.Namespace) -> dict[str, Any]:
     timesteps = int(float(args.timesteps if args.timesteps is not None else params["n_timesteps"]))
     n_envs = int(args.n_envs if args.n_envs is not None else params.get("n_envs", 1))
 
+    git = _git_commit()  # at the start: the code this run executes
     torch.set_num_threads(args.threads)
     os.makedirs(args.out, exist_ok=True)
     vec_env = make_vec_env(args.env, n_envs=n_envs, seed=args.seed, env_kwargs=env_kwargs,
@@ -342,11 +331,11 @@ def train(args: argparse.Namespace) -> dict[str, Any]:
     manifest: dict[str, Any] = {
         "env_id": args.env, "env_kwargs": env_kwargs, "algorithm": algo.upper(),
         "hyperparameters": params, "seed": args.seed, "timesteps": int(model.num_timesteps),
-        "n_envs": n_envs, "wall_time_s": round(wall, 1), "git": _git_commit(),
+        "n_envs": n_envs, "wall_time_s": round(wall, 1), "git": git,
         "versions": _versions(),
         "command": "drrac-gym train " + " ".join(_command_args(args)),
     }
-    if args.final_eval_episodes > 0 and not normalize:
+    if args.final_eval_episodes > 0:
         manifest["evaluation"] = {
             "episodes": args.final_eval_episodes, "seed": args.eval_seed,
             "summary": final_evaluation(model_path, args.env, args.controller,
@@ -423,7 +412,7 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
     parser.add_argument("--seed", type=int, default=0, help="training seed")
     parser.add_argument("--n-envs", type=int, default=None,
                         help="parallel envs (SubprocVecEnv when > 1; default: the yml's n_envs)")
-    parser.add_argument("--timesteps", type=float, default=None,
+    parser.add_argument("--timesteps", type=lambda v: int(float(v)), default=None,
                         help="total timesteps (default: the yml's n_timesteps)")
     parser.add_argument("--conf-file", default=None,
                         help="hyperparameter yml (default: agents/hyperparams/<algo>.yml)")

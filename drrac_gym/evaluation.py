@@ -5,7 +5,10 @@ start state and goal are the same across the whole comparison (paired design). E
 under :class:`~drrac_gym.wrappers.EpisodeMetrics` to its end (the env's ``TimeLimit``, or
 ``max_episode_steps``) with deterministic actions. Policies are the scripted baselines
 (:data:`drrac_gym.baselines.BASELINES`: ``goal``, ``projected``, ``detour``) or Stable-Baselines3
-models saved as ``.zip`` (algorithm read from the file, or given).
+models saved as ``.zip`` (algorithm read from the file, given by ``--algo``, or by an ``ALGO:``
+prefix such as ``sac:agents/pretrained/sac_TwoLink-v0_darac.zip``). A model trained under
+``VecNormalize`` is evaluated on normalised observations when its statistics lie beside it as
+``<stem>_vecnormalize.pkl`` (what ``drrac-gym train`` writes).
 
 Episodes are independent tasks; with ``workers > 1`` they run in a ``spawn`` process pool and
 are collected in task order, so the results are bitwise identical for any number of workers
@@ -131,11 +134,38 @@ def parse_env_kwargs(items: Iterable[str]) -> dict[str, Any]:
     return out
 
 
+def split_policy_spec(spec: str) -> tuple[str | None, str]:
+    """``"sac:path.zip"`` -> ``("SAC", "path.zip")``; anything else -> ``(None, spec)``."""
+    head, sep, tail = spec.partition(":")
+    if sep and head.upper() in ALGOS and tail.endswith(".zip"):
+        return head.upper(), tail
+    return None, spec
+
+
 def policy_label(spec: str) -> str:
     """Name of a policy in the tables: the baseline name, or the .zip file's stem."""
-    if spec.endswith(".zip"):
-        return os.path.splitext(os.path.basename(spec))[0]
+    path = split_policy_spec(spec)[1]
+    if path.endswith(".zip"):
+        return os.path.splitext(os.path.basename(path))[0]
     return spec
+
+
+def vecnormalize_path(model_path: str) -> str:
+    """Where the ``VecNormalize`` statistics of a saved model are looked for."""
+    return model_path[: -len(".zip")] + "_vecnormalize.pkl"
+
+
+class NormalizedPolicy:
+    """``predict`` of a model trained under ``VecNormalize``, taking raw observations."""
+
+    def __init__(self, model: Any, vec_normalize: Any) -> None:
+        self.model, self.vec_normalize = model, vec_normalize
+        self.observation_space = model.observation_space
+
+    def predict(self, observation: Any, state: Any = None, episode_start: Any = None,
+                deterministic: bool = True) -> tuple[np.ndarray, Any]:
+        obs = self.vec_normalize.normalize_obs(observation)
+        return self.model.predict(obs, state, episode_start, deterministic)
 
 
 def detect_algo(path: str) -> str | None:
@@ -205,14 +235,15 @@ def validate_config(config: EvalConfig) -> None:
         raise EvaluationError(f"controllers given twice: {', '.join(config.controllers)}")
     if config.algo is not None and config.algo.upper() not in ALGOS:
         raise EvaluationError(f"unknown algorithm {config.algo!r}; allowed: {', '.join(ALGOS)}")
-    for p in config.policies:
-        if p in BASELINES:
+    for spec in config.policies:
+        if spec in BASELINES:
             continue
+        prefixed, p = split_policy_spec(spec)
         if not p.endswith(".zip"):
             raise EvaluationError(f"unknown policy {p!r}; allowed: {allowed_policies}")
         if not os.path.isfile(p):
             raise EvaluationError(f"policy file not found: {p!r} (allowed: {allowed_policies})")
-        if config.algo is None and detect_algo(p) is None:
+        if config.algo is None and prefixed is None and detect_algo(p) is None:
             raise EvaluationError(
                 f"cannot tell the algorithm of {p!r}; give --algo, one of {', '.join(ALGOS)}"
             )
@@ -280,16 +311,23 @@ def _make_policy(spec: str, env: Any, algo: str | None, margin: float | None) ->
         return make_baseline(spec, env, margin)
     import stable_baselines3
     import torch
+    from stable_baselines3.common.vec_env import DummyVecEnv, VecNormalize
 
     torch.set_num_threads(1)
-    name = (algo or detect_algo(spec) or "").upper()
+    prefixed, path = split_policy_spec(spec)
+    name = (prefixed or algo or detect_algo(path) or "").upper()
     cls = getattr(stable_baselines3, name)
-    model = cls.load(spec, device="cpu")
-    if model.observation_space.shape != env.observation_space.shape:
+    model = cls.load(path, device="cpu")
+    if model.observation_space != env.observation_space:
         raise ValueError(
-            f"model observation shape {model.observation_space.shape} does not match the env's "
-            f"{env.observation_space.shape}"
+            f"model observation space {model.observation_space} does not match the env's "
+            f"{env.observation_space}"
         )
+    stats = vecnormalize_path(path)
+    if os.path.isfile(stats):
+        vec_normalize = VecNormalize.load(stats, DummyVecEnv([lambda: env]))
+        vec_normalize.training = False
+        return NormalizedPolicy(model, vec_normalize)
     return model
 
 
