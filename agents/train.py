@@ -43,7 +43,6 @@ from collections.abc import Sequence
 from typing import Any
 
 import numpy as np
-
 from drrac_gym.agents import HYPERPARAMS_DIR
 
 ALGOS = ("ppo", "sac", "td3")
@@ -71,7 +70,7 @@ def _expression(key: str, value: Any) -> Any:
     import torch
 
     try:
-        return eval(value, {"__builtins__": {}}, {"dict": dict, "nn": torch.nn})  # noqa: S307
+        return eval(value, {"__builtins__": {}}, {"dict": dict, "nn": torch.nn})
     except Exception as err:  # noqa: BLE001 (any error in the user's expression)
         raise TrainingError(f"hyperparameter {key}: cannot evaluate {value!r} ({err})") from None
 
@@ -141,17 +140,14 @@ def algorithm_kwargs(algo: str, params: dict[str, Any], action_dim: int) -> dict
 # ----------------------------------------------------------------------------- evaluation
 
 
-def _metric_means(rows: Sequence[dict[str, Any]]) -> dict[str, float]:
-    """Mean over episodes of every numeric entry of the rows but the goal's coordinates (None
-    values left out)."""
-    means = {}
+def _metric_means(rows: Sequence[dict[str, Any]]) -> dict[str, float | None]:
+    """Mean over episodes of every entry of the rows but the goal's coordinates; None values are
+    left out, and a metric that is None in every episode (e.g. ``settling_time``) is None."""
+    means: dict[str, float | None] = {}
     for key in rows[0]:
-        if key.startswith("goal_"):
-            continue
-        values = [float(r[key]) for r in rows
-                  if isinstance(r.get(key), (int, float, bool, np.number))]
-        if values:
-            means[key] = float(np.mean(values))
+        if not key.startswith("goal_"):
+            values = [float(r[key]) for r in rows if r.get(key) is not None]
+            means[key] = float(np.mean(values)) if values else None
     return means
 
 
@@ -191,7 +187,8 @@ def make_eval_callback(env_id: str, env_kwargs: dict[str, Any], out_dir: str, ev
             episodes_rows = [run_episode(self.env, policy, seed + i) for i in range(episodes)]
             means = _metric_means(episodes_rows)
             for key, value in means.items():
-                self.logger.record(f"eval/{key}", value)
+                if value is not None:
+                    self.logger.record(f"eval/{key}", value)
             self.logger.dump(self.num_timesteps)
             row = {"timesteps": self.num_timesteps,
                    "wall_time_s": round(time.time() - self.start, 1), **means}
@@ -274,7 +271,7 @@ def train(args: argparse.Namespace) -> dict[str, Any]:
     from stable_baselines3.common.env_util import make_vec_env
     from stable_baselines3.common.vec_env import DummyVecEnv, SubprocVecEnv, VecNormalize
 
-    import drrac_gym  # noqa: F401  (registers the envs)
+    import drrac_gym
     from drrac_gym.evaluation import parse_env_kwargs
 
     algo = args.algo.lower()
@@ -346,7 +343,7 @@ def train(args: argparse.Namespace) -> dict[str, Any]:
         json.dump(manifest, f, indent=2, default=str)
         f.write("\n")
     if args.save_as:
-        stem = args.save_as[:-4] if args.save_as.endswith(".zip") else args.save_as
+        stem = args.save_as.removesuffix(".zip")
         os.makedirs(os.path.dirname(stem) or ".", exist_ok=True)
         shutil.copyfile(model_path, stem + ".zip")
         shutil.copyfile(os.path.join(args.out, "manifest.json"), stem + ".json")
