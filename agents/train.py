@@ -22,8 +22,9 @@ row per evaluation: timesteps, wall time, mean return and the mean of every epis
 ``eval/``, plus SB3's own), and ``manifest.json``: env id, env kwargs, algorithm, hyperparameters,
 seed, timesteps, wall time, git commit, package versions and the final evaluation row
 (``--final-eval-episodes`` paired episodes from reset seeds ``--eval-seed`` …, the statistics of
-``drrac-gym evaluate``). ``--save-as PATH.zip`` also copies the model to PATH.zip and the manifest
-to PATH.json (how ``agents/pretrained/`` is filled).
+``drrac-gym evaluate``). ``--save-as PATH.zip`` also copies the model to PATH.zip, the manifest
+to PATH.json and the ``VecNormalize`` statistics to PATH_vecnormalize.pkl (how
+``agents/pretrained/`` is filled; ``drrac-gym evaluate`` finds the statistics there).
 
 Evaluation episodes are deterministic (``predict(deterministic=True)``) on a separate env from
 reset seeds ``eval_seed + i``, so every evaluation during training sees the same episodes.
@@ -295,7 +296,7 @@ def train(args: argparse.Namespace) -> dict[str, Any]:
     git = _git_commit()  # at the start: the code this run executes
     torch.set_num_threads(args.threads)
     os.makedirs(args.out, exist_ok=True)
-    vec_env = make_vec_env(args.env, n_envs=n_envs, seed=args.seed, env_kwargs=env_kwargs,
+    vec_env = make_vec_env(_make_env, n_envs=n_envs, seed=args.seed, env_kwargs={"env_id": args.env, **env_kwargs},
                            vec_env_cls=SubprocVecEnv if n_envs > 1 else DummyVecEnv)
     normalize = _expression("normalize", params.get("normalize", False))
     if normalize:
@@ -347,7 +348,19 @@ def train(args: argparse.Namespace) -> dict[str, Any]:
         os.makedirs(os.path.dirname(stem) or ".", exist_ok=True)
         shutil.copyfile(model_path, stem + ".zip")
         shutil.copyfile(os.path.join(args.out, "manifest.json"), stem + ".json")
+        if normalize:
+            shutil.copyfile(os.path.join(args.out, "model_vecnormalize.pkl"),
+                            stem + "_vecnormalize.pkl")
     return manifest
+
+
+def _make_env(env_id: str, **kwargs: Any) -> Any:
+    """``gym.make`` after registering the envs (also in ``SubprocVecEnv`` workers)."""
+    import gymnasium as gym
+
+    import drrac_gym  # noqa: F401
+
+    return gym.make(env_id, **kwargs)
 
 
 def _has_tensorboard() -> bool:
