@@ -447,8 +447,9 @@ class ResolvedAccelerationArmEnv(gym.Env, EzPickle):
         ``"dict"`` observation; ``info`` is that step's info, or a sequence of ``batch`` infos. Only
         ``reward_distance`` depends on the goal: −(‖achieved − desired‖ − distance of desired to
         the reachable set), positions only; the other terms (:data:`GOAL_FREE_REWARD_TERMS`) are
-        read from ``info``. Returns a float for one goal, else an array (batch,), equal to the
-        env's reward bit for bit for the goal the step ran with.
+        read from ``info`` (so SB3's ``HerReplayBuffer`` needs ``copy_info_dict=True``). Returns
+        a float for one goal, else an array (batch,), equal to the env's reward bit for bit for
+        the goal the step ran with.
         """
         size, p = self._target_size, self.position_dim
         achieved = np.asarray(achieved_goal, dtype=float)
@@ -463,6 +464,12 @@ class ResolvedAccelerationArmEnv(gym.Env, EzPickle):
             )
         rewards = np.empty(len(achieved))
         for k, (a, g, step_info) in enumerate(zip(achieved, desired, infos)):
+            missing = [term for term in GOAL_FREE_REWARD_TERMS if term not in step_info]
+            if missing:
+                raise ValueError(
+                    f"compute_reward needs the step's info with {', '.join(missing)}; SB3's "
+                    "HerReplayBuffer passes it only with replay_buffer_kwargs copy_info_dict=True"
+                )
             distance = float(np.linalg.norm(a[:p] - g[:p]))
             rewards[k] = -(distance - self.workspace.distance(g[:p]))
             for term in GOAL_FREE_REWARD_TERMS:

@@ -84,6 +84,13 @@ def test_compute_reward_needs_one_info_per_goal(make_env):
         env.compute_reward(np.zeros((3, 2)), np.zeros((3, 2)), [info, info])
 
 
+def test_compute_reward_without_the_step_info_says_what_is_missing(make_env):
+    env = make_env(obs_mode="dict").unwrapped
+    obs, _ = env.reset(seed=0)
+    with pytest.raises(ValueError, match="reward_degenerate_speed.*copy_info_dict=True"):
+        env.compute_reward(obs["achieved_goal"], obs["desired_goal"], {})
+
+
 def test_bad_obs_mode_names_the_parameter(make_env):
     with pytest.raises(ValueError, match="obs_mode"):
         make_env(obs_mode="image")

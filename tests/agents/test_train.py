@@ -1,0 +1,149 @@
+"""``agents/train.py`` (``drrac-gym train``): short PPO / SAC / SAC+HER runs, rl-zoo3 with the
+shipped yml, hyperparameter parsing and bad input. Tiny networks and a few hundred steps: these
+check the plumbing, not the learning (the shipped policies' tests do that)."""
+
+import csv
+import json
+import os
+import subprocess
+import sys
+
+import numpy as np
+import pytest
+import yaml
+
+from drrac_gym.agents import HYPERPARAMS_DIR
+from drrac_gym.agents.train import ALGOS, TrainingError, algorithm_kwargs, load_hyperparams, main
+from drrac_gym.envs import ENV_SPECS
+
+TINY = "policy_kwargs=dict(net_arch=[16, 16])"
+
+
+def _train(tmp_path, *args):
+    out = tmp_path / "run"
+    argv = ["--out", str(out), "--no-progress", "--eval-episodes", "1", "--final-eval-episodes",
+            "2", *args]
+    assert main(argv) == 0
+    return out
+
+
+def test_sac_run_saves_checkpoints_evaluations_manifest_and_reloads(tmp_path):
+    from stable_baselines3 import SAC
+
+    shipped = tmp_path / "shipped" / "policy.zip"
+    out = _train(tmp_path, "--algo", "sac", "--controller", "darac", "--timesteps", "400",
+                 "--hyperparams", "learning_starts=100", TINY, "--eval-freq", "200",
+                 "--checkpoint-freq", "200", "--save-as", str(shipped))
+    assert sorted(os.listdir(out / "checkpoints")) == ["sac_200_steps.zip", "sac_400_steps.zip"]
+    assert os.listdir(out / "tb"), "TensorBoard logs"
+    with open(out / "evaluations.csv") as f:
+        rows = list(csv.DictReader(f))
+    assert [int(r["timesteps"]) for r in rows] == [200, 400]
+    assert {"return", "fluctuation_count", "degenerate_joint_travel", "self_motion"} <= set(rows[0])
+    manifest = json.loads((tmp_path / "shipped" / "policy.json").read_text())
+    assert manifest["env_id"] == "drrac_gym/TwoLink-v0"
+    assert manifest["env_kwargs"] == {"controller": "darac"}
+    assert manifest["algorithm"] == "SAC" and manifest["timesteps"] == 400
+    assert manifest["hyperparameters"]["learning_starts"] == 100
+    assert manifest["evaluation"]["summary"]["return"]["n"] == 2
+    assert "--controller darac" in manifest["command"]
+    model = SAC.load(shipped, device="cpu")
+    obs = np.zeros(model.observation_space.shape, dtype=np.float32)
+    action, _ = model.predict(obs, deterministic=True)
+    assert action.shape == (2,)
+    np.testing.assert_array_equal(model.predict(obs, deterministic=True)[0], action)
+
+
+def test_ppo_run_with_subprocess_envs_and_vecnormalize(tmp_path):
+    import gymnasium as gym
+    from stable_baselines3 import PPO
+    from stable_baselines3.common.vec_env import DummyVecEnv, VecNormalize
+
+    out = _train(tmp_path, "--algo", "ppo", "--env", "drrac_gym/Puma560Position-v0",
+                 "--n-envs", "2", "--timesteps", "128", "--eval-freq", "10000",
+                 "--checkpoint-freq", "0",
+                 "--hyperparams", "n_steps=64", "batch_size=64", "n_epochs=1", TINY)
+    manifest = json.loads((out / "manifest.json").read_text())
+    assert manifest["n_envs"] == 2 and manifest["timesteps"] == 128
+    assert os.path.isfile(out / "model_vecnormalize.pkl")
+    model = PPO.load(out / "model.zip", device="cpu")
+    assert model.observation_space.shape == (28,)
+    venv = DummyVecEnv([lambda: gym.make("drrac_gym/Puma560Position-v0")])
+    stats = VecNormalize.load(str(out / "model_vecnormalize.pkl"), venv)
+    assert stats.obs_rms.count > 128
+    venv.close()
+    assert np.isfinite(manifest["evaluation"]["summary"]["return"]["mean"])
+
+
+def test_sac_with_her_on_the_goal_env(tmp_path):
+    from stable_baselines3 import SAC, HerReplayBuffer
+
+    out = _train(tmp_path, "--algo", "sac", "--env-kwargs", '{"obs_mode": "dict"}',
+                 "--timesteps", "2000", "--eval-freq", "1000", "--checkpoint-freq", "0",
+                 "--hyperparams", "policy=MultiInputPolicy", "replay_buffer_class=HerReplayBuffer",
+                 "replay_buffer_kwargs=dict(n_sampled_goal=4, copy_info_dict=True)",
+                 "learning_starts=200", "gradient_steps=1", TINY)
+    model = SAC.load(out / "model.zip", device="cpu")
+    assert model.replay_buffer_class is HerReplayBuffer
+    assert model.predict(model.observation_space.sample(), deterministic=True)[0].shape == (2,)
+
+
+def test_rl_zoo3_trains_with_the_shipped_yml(tmp_path):
+    pytest.importorskip("rl_zoo3")
+    cmd = [sys.executable, "-m", "rl_zoo3.train", "--algo", "sac", "--env",
+           "drrac_gym/TwoLink-v0", "--gym-packages", "drrac_gym", "--conf-file",
+           os.path.join(HYPERPARAMS_DIR, "sac.yml"), "-n", "2000", "--seed", "0",
+           "--eval-freq", "-1", "-f", str(tmp_path), "--hyperparams", "learning_starts:200",
+           "policy_kwargs:dict(net_arch=[16,16])", "--env-kwargs", "controller:'darac'"]
+    env = {**os.environ, "OMP_NUM_THREADS": "1"}
+    done = subprocess.run(cmd, capture_output=True, text=True, env=env, timeout=300)
+    assert done.returncode == 0, done.stderr[-2000:]
+    saved = [os.path.join(d, f) for d, _, fs in os.walk(tmp_path) for f in fs]
+    assert any(p.endswith("TwoLink-v0.zip") for p in saved), saved
+
+
+@pytest.mark.parametrize("algo", ALGOS)
+def test_every_env_has_hyperparameters_that_build_the_algorithm(algo):
+    with open(os.path.join(HYPERPARAMS_DIR, f"{algo}.yml")) as f:
+        assert set(yaml.safe_load(f)) == set(ENV_SPECS)
+    for env_id in ENV_SPECS:
+        params = load_hyperparams(algo, env_id)
+        assert int(params["n_timesteps"]) > 0
+        kwargs = algorithm_kwargs(algo, params, action_dim=3)
+        assert "net_arch" in kwargs["policy_kwargs"]
+        assert all(k not in kwargs for k in ("n_timesteps", "normalize", "noise_type", "n_envs"))
+    if algo == "td3":
+        assert kwargs["action_noise"]._sigma.shape == (3,)
+    if algo == "ppo":
+        assert kwargs["learning_rate"](0.5) == pytest.approx(1.5e-4)
+
+
+@pytest.mark.parametrize("argv, match", [
+    (["--algo", "dqn"], "unknown algorithm 'dqn'; allowed: ppo, sac, td3"),
+    (["--env", "drrac_gym/Nope-v0"], "unknown env id 'drrac_gym/Nope-v0'"),
+    (["--env-kwargs", '{"bad_kwarg": 1}'], "bad_kwarg"),
+    (["--env-kwargs", '{"max_speed": -1}'], "max_speed"),
+    (["--env-kwargs", "{oops"], "invalid JSON"),
+    (["--env-kwargs", "controller='rac'"], "give the controller with --controller"),
+    (["--hyperparams", "frame_stack=4"], "frame_stack"),
+    (["--hyperparams", "policy_kwargs=dict(net_arch=[16"], "cannot evaluate"),
+    (["--hyperparams", "learning_rate=exp_1e-3"], "learning_rate"),
+])
+def test_bad_input_is_one_line_naming_it(tmp_path, capsys, argv, match):
+    assert main([*argv, "--out", str(tmp_path)]) == 2
+    err = capsys.readouterr().err
+    assert match in err and err.count("\n") == 1
+
+
+def test_missing_env_in_the_conf_file(tmp_path):
+    conf = tmp_path / "sac.yml"
+    conf.write_text("drrac_gym/Puma560Pose-v0: {n_timesteps: 10}\n")
+    with pytest.raises(TrainingError, match="no sac hyperparameters for 'drrac_gym/TwoLink-v0'"):
+        load_hyperparams("sac", "drrac_gym/TwoLink-v0", str(conf))
+
+
+def test_the_cli_train_command_is_this_code(tmp_path, capsys):
+    from drrac_gym.cli import main as cli
+
+    assert cli(["train", "--algo", "dqn", "--out", str(tmp_path)]) == 2
+    assert "unknown algorithm" in capsys.readouterr().err
