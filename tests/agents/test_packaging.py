@@ -1,9 +1,9 @@
 """The wheel ships ``agents/`` as ``drrac_gym.agents`` (so ``drrac-gym train`` works installed);
 pyproject.toml therefore lists the packages explicitly, and must not miss one."""
 
-import tomllib
 from pathlib import Path
 
+import tomllib
 from setuptools import find_packages
 
 ROOT = Path(__file__).resolve().parents[2]

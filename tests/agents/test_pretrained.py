@@ -9,15 +9,15 @@ import re
 
 import numpy as np
 import pytest
-
 from drrac_gym.agents import PRETRAINED_DIR, pretrained_path
+
 from drrac_gym.envs import ENV_SPECS
 from drrac_gym.evaluation import EvalConfig, evaluate, summarize
 
 MANIFESTS = sorted(glob.glob(os.path.join(PRETRAINED_DIR, "*.json")))
 NAMES = [os.path.basename(p)[:-5] for p in MANIFESTS]
 #: Reset seeds of the acceptance test (inside the README table's 0–99).
-ACCEPTANCE_SEED, ACCEPTANCE_EPISODES = 0, 24
+ACCEPTANCE_SEED, ACCEPTANCE_EPISODES = 0, 30
 
 
 def _manifest(name: str) -> dict:

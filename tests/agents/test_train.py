@@ -11,9 +11,9 @@ import sys
 import numpy as np
 import pytest
 import yaml
-
 from drrac_gym.agents import HYPERPARAMS_DIR
 from drrac_gym.agents.train import ALGOS, TrainingError, algorithm_kwargs, load_hyperparams, main
+
 from drrac_gym.envs import ENV_SPECS
 
 TINY = "policy_kwargs=dict(net_arch=[16, 16])"
@@ -96,7 +96,7 @@ def test_rl_zoo3_trains_with_the_shipped_yml(tmp_path):
            "--eval-freq", "-1", "-f", str(tmp_path), "--hyperparams", "learning_starts:200",
            "policy_kwargs:dict(net_arch=[16,16])", "--env-kwargs", "controller:'darac'"]
     env = {**os.environ, "OMP_NUM_THREADS": "1"}
-    done = subprocess.run(cmd, capture_output=True, text=True, env=env, timeout=300)
+    done = subprocess.run(cmd, capture_output=True, text=True, env=env, timeout=300, check=False)
     assert done.returncode == 0, done.stderr[-2000:]
     saved = [os.path.join(d, f) for d, _, fs in os.walk(tmp_path) for f in fs]
     assert any(p.endswith("TwoLink-v0.zip") for p in saved), saved
