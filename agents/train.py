@@ -224,15 +224,17 @@ def make_wall_time_stop(minutes: float):
 
 
 def _git_commit() -> dict[str, Any]:
+    """HEAD of the checkout this file is in, whether tracked files differ from it, and which."""
     here = os.path.dirname(os.path.abspath(__file__))
     try:
         commit = subprocess.run(["git", "rev-parse", "HEAD"], cwd=here, capture_output=True,
                                 text=True, check=True).stdout.strip()
-        dirty = subprocess.run(["git", "status", "--porcelain", "--untracked-files=no"],
-                               cwd=here, capture_output=True, text=True, check=True).stdout
+        changed = subprocess.run(["git", "status", "--porcelain", "--untracked-files=no"],
+                                 cwd=here, capture_output=True, text=True, check=True).stdout
     except (OSError, subprocess.CalledProcessError):
         return {"commit": None, "dirty": None}
-    return {"commit": commit, "dirty": bool(dirty.strip())}
+    files = [line[3:] for line in changed.splitlines() if line.strip()]
+    return {"commit": commit, "dirty": bool(files), "changed_files": files}
 
 
 def _versions() -> dict[str, str]:
