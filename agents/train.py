@@ -167,7 +167,7 @@ def make_eval_callback(env_id: str, env_kwargs: dict[str, Any], out_dir: str, ev
     class MetricsEvalCallback(BaseCallback):
         def _init_callback(self) -> None:
             self.env = EpisodeMetrics(gym.make(env_id, **env_kwargs))
-            self.last, self.best, self.start = 0, -np.inf, time.time()
+            self.last, self.best, self.best_timesteps, self.start = 0, -np.inf, None, time.time()
             self.csv_path = os.path.join(out_dir, "evaluations.csv")
             self.rows: list[dict[str, Any]] = []
 
@@ -199,8 +199,10 @@ def make_eval_callback(env_id: str, env_kwargs: dict[str, Any], out_dir: str, ev
                 writer.writeheader()
                 writer.writerows(self.rows)
             if means["return"] > self.best:
-                self.best = means["return"]
+                self.best, self.best_timesteps = means["return"], self.num_timesteps
                 self.model.save(os.path.join(out_dir, "best_model.zip"))
+                if vn is not None:
+                    vn.save(os.path.join(out_dir, "best_model_vecnormalize.pkl"))
 
     return MetricsEvalCallback()
 
@@ -310,8 +312,9 @@ def train(args: argparse.Namespace) -> dict[str, Any]:
     model = getattr(sb3, algo.upper())(params.get("policy", "MlpPolicy"), vec_env, seed=args.seed,
                                        device="cpu", verbose=args.verbose,
                                        tensorboard_log=tb_dir, **kwargs)
-    callbacks = [make_eval_callback(args.env, env_kwargs, args.out, args.eval_freq,
-                                    args.eval_episodes, args.eval_seed)]
+    evaluation = make_eval_callback(args.env, env_kwargs, args.out, args.eval_freq,
+                                    args.eval_episodes, args.eval_seed)
+    callbacks = [evaluation]
     if args.checkpoint_freq > 0:
         callbacks.append(CheckpointCallback(
             max(args.checkpoint_freq // n_envs, 1), os.path.join(args.out, "checkpoints"),
@@ -327,12 +330,18 @@ def train(args: argparse.Namespace) -> dict[str, Any]:
     if normalize:
         vec_env.save(os.path.join(args.out, "model_vecnormalize.pkl"))
     vec_env.close()
+    kept = {"model": "model.zip", "timesteps": int(model.num_timesteps)}
+    if args.keep == "best":
+        model_path = os.path.join(args.out, "best_model.zip")
+        kept = {"model": "best_model.zip", "timesteps": evaluation.best_timesteps,
+                "selected_by": f"mean return of the {args.eval_episodes} evaluation episodes"}
+    stats_path = model_path.removesuffix(".zip") + "_vecnormalize.pkl"
 
     manifest: dict[str, Any] = {
         "env_id": args.env, "env_kwargs": env_kwargs, "algorithm": algo.upper(),
         "hyperparameters": params, "seed": args.seed, "timesteps": int(model.num_timesteps),
         "n_envs": n_envs, "wall_time_s": round(wall, 1), "git": git,
-        "versions": _versions(),
+        "kept": kept, "versions": _versions(),
         "command": "drrac-gym train " + " ".join(_command_args(args)),
     }
     if args.final_eval_episodes > 0:
@@ -351,8 +360,7 @@ def train(args: argparse.Namespace) -> dict[str, Any]:
         shutil.copyfile(model_path, stem + ".zip")
         shutil.copyfile(os.path.join(args.out, "manifest.json"), stem + ".json")
         if normalize:
-            shutil.copyfile(os.path.join(args.out, "model_vecnormalize.pkl"),
-                            stem + "_vecnormalize.pkl")
+            shutil.copyfile(stats_path, stem + "_vecnormalize.pkl")
     return manifest
 
 
@@ -380,11 +388,13 @@ def _command_args(args: argparse.Namespace) -> list[str]:
     if args.env_kwargs:
         out += ["--env-kwargs", *[f"'{a}'" for a in args.env_kwargs]]
     for flag, value in (("--timesteps", args.timesteps), ("--n-envs", args.n_envs),
-                        ("--conf-file", args.conf_file)):
+                        ("--conf-file", args.conf_file), ("--max-minutes", args.max_minutes)):
         if value is not None:
             out += [flag, str(value)]
     if args.hyperparams:
         out += ["--hyperparams", *[f"'{a}'" for a in args.hyperparams]]
+    out += ["--eval-freq", str(args.eval_freq), "--eval-episodes", str(args.eval_episodes),
+            "--keep", args.keep]
     return out
 
 
@@ -441,6 +451,9 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
                         help="episodes of the final evaluation in the manifest (0: none)")
     parser.add_argument("--checkpoint-freq", type=int, default=25_000,
                         help="timesteps between checkpoints (0: none)")
+    parser.add_argument("--keep", choices=("final", "best"), default="final",
+                        help="the model the manifest, final evaluation and --save-as describe: "
+                        "the final one or the best evaluated (best_model.zip)")
     parser.add_argument("--max-minutes", type=float, default=None,
                         help="stop training after this much wall time (min)")
     parser.add_argument("--threads", type=int, default=1, help="torch threads")
