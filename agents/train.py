@@ -301,7 +301,8 @@ def train(args: argparse.Namespace) -> dict[str, Any]:
     torch.set_num_threads(args.threads)
     os.makedirs(args.out, exist_ok=True)
     vec_env = make_vec_env(_make_env, n_envs=n_envs, seed=args.seed, env_kwargs={"env_id": args.env, **env_kwargs},
-                           vec_env_cls=SubprocVecEnv if n_envs > 1 else DummyVecEnv)
+                           vec_env_cls=SubprocVecEnv if n_envs > 1 else DummyVecEnv,
+                           vec_env_kwargs={"start_method": "spawn"} if n_envs > 1 else None)
     normalize = _expression("normalize", params.get("normalize", False))
     if normalize:
         vec_env = VecNormalize(vec_env, **(normalize if isinstance(normalize, dict) else {}),

@@ -317,7 +317,10 @@ def _make_policy(spec: str, env: Any, algo: str | None, margin: float | None) ->
     prefixed, path = split_policy_spec(spec)
     name = (prefixed or algo or detect_algo(path) or "").upper()
     cls = getattr(stable_baselines3, name)
-    model = cls.load(path, device="cpu")
+    try:
+        model = cls.load(path, device="cpu")
+    except AssertionError:  # HerReplayBuffer models must be loaded with their (goal) env
+        model = cls.load(path, env=DummyVecEnv([lambda: env]), device="cpu")
     if model.observation_space != env.observation_space:
         raise ValueError(
             f"model observation space {model.observation_space} does not match the env's "

@@ -1,11 +1,14 @@
 # SAC hyperparameters in rl-zoo3's format (keyed by env id); used by `drrac-gym train --algo sac`
 # and by `python -m rl_zoo3.train --algo sac --env ID --gym-packages drrac_gym --conf-file ...`.
-# Small networks and half a gradient step per env step: the shipped policies were trained on a
-# shared 2-core CPU in <= 30 min each (see agents/pretrained/*.json).
+# Small networks, half a gradient step per env step, VecNormalize on observations and rewards (the
+# joint speeds reach 10^2 rad/s and the failure penalties are rare outliers). The shipped policies
+# used these with action_mode="goal_offset", action_scale=0.5 on a shared 2-core CPU, <= 24 min
+# each (see agents/pretrained/*.json and the README for the commands).
 drrac_gym/TwoLink-v0: &sac
   n_timesteps: !!float 6e4
   policy: MlpPolicy
-  learning_rate: !!float 1e-3
+  normalize: "dict(norm_obs=True, norm_reward=True)"
+  learning_rate: !!float 3e-4
   buffer_size: 100000
   batch_size: 256
   learning_starts: 2000

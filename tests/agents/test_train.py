@@ -34,7 +34,10 @@ def test_sac_run_saves_checkpoints_evaluations_manifest_and_reloads(tmp_path):
     out = _train(tmp_path, "--algo", "sac", "--controller", "darac", "--timesteps", "400",
                  "--hyperparams", "learning_starts=100", TINY, "--eval-freq", "200",
                  "--checkpoint-freq", "200", "--save-as", str(shipped))
-    assert sorted(os.listdir(out / "checkpoints")) == ["sac_200_steps.zip", "sac_400_steps.zip"]
+    assert sorted(os.listdir(out / "checkpoints")) == [
+        "sac_200_steps.zip", "sac_400_steps.zip",  # with the yml's VecNormalize statistics:
+        "sac_vecnormalize_200_steps.pkl", "sac_vecnormalize_400_steps.pkl"]
+    assert os.path.isfile(tmp_path / "shipped" / "policy_vecnormalize.pkl")
     assert os.listdir(out / "tb"), "TensorBoard logs"
     with open(out / "evaluations.csv") as f:
         rows = list(csv.DictReader(f))
@@ -76,14 +79,17 @@ def test_ppo_run_with_subprocess_envs_and_vecnormalize(tmp_path):
 
 
 def test_sac_with_her_on_the_goal_env(tmp_path):
+    import gymnasium as gym
     from stable_baselines3 import SAC, HerReplayBuffer
+    from stable_baselines3.common.vec_env import DummyVecEnv
 
     out = _train(tmp_path, "--algo", "sac", "--env-kwargs", '{"obs_mode": "dict"}',
-                 "--timesteps", "2000", "--eval-freq", "1000", "--checkpoint-freq", "0",
+                 "--timesteps", "1500", "--eval-freq", "1000", "--checkpoint-freq", "0",
                  "--hyperparams", "policy=MultiInputPolicy", "replay_buffer_class=HerReplayBuffer",
                  "replay_buffer_kwargs=dict(n_sampled_goal=4, copy_info_dict=True)",
                  "learning_starts=200", "gradient_steps=1", TINY)
-    model = SAC.load(out / "model.zip", device="cpu")
+    env = DummyVecEnv([lambda: gym.make("drrac_gym/TwoLink-v0", obs_mode="dict")])
+    model = SAC.load(out / "model.zip", env=env, device="cpu")
     assert model.replay_buffer_class is HerReplayBuffer
     assert model.predict(model.observation_space.sample(), deterministic=True)[0].shape == (2,)
 
@@ -92,9 +98,9 @@ def test_rl_zoo3_trains_with_the_shipped_yml(tmp_path):
     pytest.importorskip("rl_zoo3")
     cmd = [sys.executable, "-m", "rl_zoo3.train", "--algo", "sac", "--env",
            "drrac_gym/TwoLink-v0", "--gym-packages", "drrac_gym", "--conf-file",
-           os.path.join(HYPERPARAMS_DIR, "sac.yml"), "-n", "2000", "--seed", "0",
+           os.path.join(HYPERPARAMS_DIR, "sac.yml"), "-n", "1500", "--seed", "0",
            "--eval-freq", "-1", "-f", str(tmp_path), "--hyperparams", "learning_starts:200",
-           "policy_kwargs:dict(net_arch=[16,16])", "--env-kwargs", "controller:'darac'"]
+           "policy_kwargs:dict(net_arch=[16,16])", "gradient_steps:1", "--env-kwargs", "controller:'darac'"]
     env = {**os.environ, "OMP_NUM_THREADS": "1"}
     done = subprocess.run(cmd, capture_output=True, text=True, env=env, timeout=300, check=False)
     assert done.returncode == 0, done.stderr[-2000:]
