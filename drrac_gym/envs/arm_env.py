@@ -19,6 +19,7 @@ written straight into ``ctrl``.
 
 from __future__ import annotations
 
+import math
 import os
 from collections import deque
 from collections.abc import Callable, Sequence
@@ -563,7 +564,7 @@ class ResolvedAccelerationArmEnv(gym.Env, EzPickle):
         elif "branch" in options:
             raise ValueError("reset option branch only applies together with ee0")
         qd0 = check.finite_vector("qd0", options.get("qd0", np.zeros(n)), n)
-        if not qd0 @ qd0 < FAILURE_JOINT_SPEED**2:
+        if not math.hypot(*qd0) < FAILURE_JOINT_SPEED:
             raise ValueError(
                 f"qd0 must have a norm below the failure speed {FAILURE_JOINT_SPEED:g} rad/s, got "
                 f"{qd0.tolist()}"
