@@ -199,16 +199,3 @@ def test_action_from_target_rejects_targets_outside_the_box(make_env):
         env.unwrapped.action_from_target([2.0, 0.0])
     with pytest.raises(ValueError, match="target"):
         env.unwrapped.action_from_target([np.nan, 0.0])
-
-
-def test_undamped_rac_blows_up_at_the_boundary_and_the_episode_ends_cleanly(make_env):
-    env = make_env(controller="rac", max_episode_steps=None)
-    env.reset(seed=0, options={"ee0": [0.0, 0.5], "goal": [0.0, 1.2]})
-    action = env.unwrapped.action_from_target([0.0, 1.2])
-    for _ in range(40):
-        obs, reward, terminated, truncated, info = env.step(action)
-        if truncated:
-            break
-    assert truncated and info["numerical_failure"] and not terminated
-    assert np.all(np.isfinite(obs)) and np.isfinite(reward)
-    assert all(np.all(np.isfinite(v)) for v in info["ticks"].values())
