@@ -115,7 +115,7 @@ def run_case(env: gym.Env, result: CaseResult, steps: int, rng: np.random.Genera
         result.nan_reward += not np.isfinite(reward)
         result.nan_info += not (_finite_ticks(info["ticks"]) and np.all(np.isfinite(info["ee"])))
         warned = _instability_count(data) != warnings_before
-        result.unreported += (failed and not truncated) or (warned and not failed)
+        result.unreported += (failed and not terminated) or (warned and not failed)
         if terminated or truncated:
             _reset(env, result)
 

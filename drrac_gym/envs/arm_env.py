@@ -52,7 +52,7 @@ RENDER_MODES = ("human", "rgb_array")
 RESET_OPTIONS = ("q0", "qd0", "ee0", "branch", "goal")
 OBS_MODES = ("flat", "dict")
 #: The reward terms of ``info`` that do not depend on the goal (:meth:`compute_reward` reads them).
-GOAL_FREE_REWARD_TERMS = ("reward_degenerate_speed", "reward_target_jump")
+GOAL_FREE_REWARD_TERMS = ("reward_degenerate_speed", "reward_target_jump", "reward_failure")
 
 #: Env steps of end-effector trail drawn when rendering.
 TRAIL_LENGTH = 40
@@ -181,6 +181,8 @@ class ResolvedAccelerationArmEnv(gym.Env, EzPickle):
         unreachable_fraction: float = 0.5,
         degenerate_speed_penalty: float = 0.01,
         target_jump_penalty: float = 0.05,
+        failure_penalty: float = 10.0,
+        terminate_on_failure: bool = True,
         obs_mode: str = "flat",
         render_mode: str | None = None,
         width: int = 480,
@@ -195,7 +197,8 @@ class ResolvedAccelerationArmEnv(gym.Env, EzPickle):
             ticks_per_step=ticks_per_step, torque_hold=torque_hold, action_mode=action_mode,
             action_scale=action_scale, unreachable_fraction=unreachable_fraction,
             degenerate_speed_penalty=degenerate_speed_penalty,
-            target_jump_penalty=target_jump_penalty, obs_mode=obs_mode, render_mode=render_mode,
+            target_jump_penalty=target_jump_penalty, failure_penalty=failure_penalty,
+            terminate_on_failure=terminate_on_failure, obs_mode=obs_mode, render_mode=render_mode,
             width=width,
             height=height, camera=camera,
         )
@@ -232,6 +235,8 @@ class ResolvedAccelerationArmEnv(gym.Env, EzPickle):
         self.target_jump_penalty = check.positive(
             "target_jump_penalty", target_jump_penalty, allow_zero=True
         )
+        self.failure_penalty = check.positive("failure_penalty", failure_penalty, allow_zero=True)
+        self.terminate_on_failure = check.flag("terminate_on_failure", terminate_on_failure)
         self.obs_mode = check.choice("obs_mode", obs_mode, OBS_MODES)
         if self.obs_mode == "dict":
             self.compute_reward = self.goal_reward
@@ -424,6 +429,7 @@ class ResolvedAccelerationArmEnv(gym.Env, EzPickle):
             "reward_distance": -(info["distance"] - self.optimal_distance),
             "reward_degenerate_speed": -self.degenerate_speed_penalty * degenerate,
             "reward_target_jump": -self.target_jump_penalty * jump,
+            "reward_failure": -self.failure_penalty if failed else 0.0,
         }
         reward = float(sum(terms.values()))
         info.update(terms)
@@ -435,6 +441,8 @@ class ResolvedAccelerationArmEnv(gym.Env, EzPickle):
             self._trail.append(self._to_world(info["ee"]))
             if self.render_mode == "human":
                 self.render()
+        if self.terminate_on_failure:
+            return obs, reward, failed, False, info
         return obs, reward, False, failed, info
 
     def goal_reward(

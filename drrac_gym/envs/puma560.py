@@ -217,10 +217,11 @@ class Puma560PositionEnv(_Puma560Env):
 
     ## Rewards
     As the two-link env: ``reward = reward_distance + reward_degenerate_speed +
-    reward_target_jump`` with ``reward_distance = −(‖x − goal‖ − optimal_distance)``,
+    reward_target_jump + reward_failure`` with ``reward_distance = −(‖x − goal‖ − optimal_distance)``,
     ``reward_degenerate_speed = −degenerate_speed_penalty · mean over the step's ticks of
     |v_minᵀq̇|·[σ_min < 0.02]`` and ``reward_target_jump = −target_jump_penalty · ‖target −
-    previous target‖``. Each term is in ``info``; so is ``joint_limit_contacts``, the number of
+    previous target‖``, and ``reward_failure = −failure_penalty`` on a step that ends in numerical
+    failure. Each term is in ``info``; so is ``joint_limit_contacts``, the number of
     control ticks of the step with a joint-limit constraint active (per tick and joint:
     ``info["ticks"]["joint_limit"]``).
 
@@ -237,8 +238,9 @@ class Puma560PositionEnv(_Puma560Env):
     0.8))``: q ≈ (−21.3°, 97.3°, −125.3°, 0°, 28.0°, 21.3°).
 
     ## Episode End
-    Truncation after 100 steps (4.5 s at the defaults) by the registered ``TimeLimit``, or when
-    the simulation goes numerically unstable (``info["numerical_failure"]``). No termination.
+    Truncation after 100 steps (4.5 s at the defaults) by the registered ``TimeLimit``;
+    termination when the simulation goes numerically unstable (``info["numerical_failure"]``; as
+    the two-link env, ``terminate_on_failure=False`` truncates instead).
 
     ## Arguments
     | Parameter | Default | Description |
@@ -257,6 +259,8 @@ class Puma560PositionEnv(_Puma560Env):
     | `unreachable_fraction` | `0.5` | share of sampled goals out of reach |
     | `degenerate_speed_penalty` | `0.01` | weight of the degenerate joint speed term |
     | `target_jump_penalty` | `0.05` | weight of the target jump term |
+    | `failure_penalty` | `10` | reward of a step that ends in numerical failure (subtracted) |
+    | `terminate_on_failure` | `True` | a numerical failure terminates the episode (False: truncates it) |
     | `obs_mode` | `"flat"` | `"flat"`: the Box above; `"dict"`: the goal-env Dict (see Observation Space), with `compute_reward` |
     | `render_mode` | `None` | `"rgb_array"`, `"human"` or None |
     | `width`, `height` | `480` | frame size (pixels) |
@@ -359,6 +363,8 @@ class Puma560PoseEnv(_Puma560Env):
     | `unreachable_fraction` | `0.5` | share of sampled goal positions out of reach |
     | `degenerate_speed_penalty` | `0.01` | weight of the degenerate joint speed term |
     | `target_jump_penalty` | `0.05` | weight of the target (position) jump term |
+    | `failure_penalty` | `10` | reward of a step that ends in numerical failure (subtracted) |
+    | `terminate_on_failure` | `True` | a numerical failure terminates the episode (False: truncates it) |
     | `obs_mode` | `"flat"` | `"flat"`: the Box above; `"dict"`: the goal-env Dict (see Observation Space), with `compute_reward` |
     | `render_mode` | `None` | `"rgb_array"`, `"human"` or None |
     | `width`, `height` | `480` | frame size (pixels) |

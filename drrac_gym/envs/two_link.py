@@ -57,11 +57,15 @@ class TwoLinkEnv(ResolvedAccelerationArmEnv):
     reward for any goals, one or a batch (see :meth:`goal_reward`).
 
     ## Rewards
-    ``reward = reward_distance + reward_degenerate_speed + reward_target_jump`` with
+    ``reward = reward_distance + reward_degenerate_speed + reward_target_jump + reward_failure``
+    with
     ``reward_distance = −(‖tip − goal‖ − optimal_distance)`` (0 is the best possible, also for an
     unreachable goal), ``reward_degenerate_speed = −degenerate_speed_penalty · mean over the step's
     ticks of |v_minᵀq̇|·[σ_min < 0.02]`` (rad/s) and ``reward_target_jump =
-    −target_jump_penalty · ‖target − previous target‖`` (m). Each term is in ``info``.
+    −target_jump_penalty · ‖target − previous target‖`` (m) and ``reward_failure =
+    −failure_penalty`` on the step that ends in a numerical failure (else 0), so that a blow-up,
+    which truncates the episode, never saves a policy the rewards it would have collected.
+    Each term is in ``info``.
 
     ## Starting State
     q1 ~ U(−π, π), |q2| ~ U(0.35, π − 0.35) with a random sign, q̇ = 0; the goal is unreachable
@@ -71,9 +75,11 @@ class TwoLinkEnv(ResolvedAccelerationArmEnv):
     and ``goal`` pin them.
 
     ## Episode End
-    Truncation after 60 steps (3 s at the defaults) by the registered ``TimeLimit``, or when the
-    simulation goes numerically unstable (``info["numerical_failure"]``; the state is restored to
-    the step's start so the observation stays finite). There is no termination.
+    Truncation after 60 steps (3 s at the defaults) by the registered ``TimeLimit``. Termination
+    when the simulation goes numerically unstable (``info["numerical_failure"]``; the state is
+    restored to the step's start so the observation stays finite): the blow-up has no successor
+    state, and bootstrapping from the restored start would value the failure as a loop that
+    repeats it forever. ``terminate_on_failure=False`` truncates instead.
 
     ## Arguments
     | Parameter | Default | Description |
@@ -92,6 +98,8 @@ class TwoLinkEnv(ResolvedAccelerationArmEnv):
     | `unreachable_fraction` | `0.5` | share of sampled goals out of reach |
     | `degenerate_speed_penalty` | `0.01` | weight of the degenerate joint speed term |
     | `target_jump_penalty` | `0.05` | weight of the target jump term |
+    | `failure_penalty` | `10` | reward of a step that ends in numerical failure (subtracted) |
+    | `terminate_on_failure` | `True` | a numerical failure terminates the episode (False: truncates it) |
     | `obs_mode` | `"flat"` | `"flat"`: the Box above; `"dict"`: the goal-env Dict (see Observation Space), with `compute_reward` |
     | `render_mode` | `None` | `"rgb_array"`, `"human"` or None |
     | `width`, `height` | `480` | frame size (pixels) |

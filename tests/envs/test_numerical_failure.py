@@ -1,4 +1,4 @@
-"""Numerical failure and MuJoCo's own warnings: reported in info, the episode truncated with a
+"""Numerical failure and MuJoCo's own warnings: reported in info, the episode terminated with a
 finite observation, and nothing printed or written to MUJOCO_LOG.TXT."""
 
 import gymnasium as gym
@@ -35,9 +35,9 @@ def test_rac_blow_up_is_caught_before_mujoco_sees_it(make_env, silent, env_id, t
     action = env.unwrapped.action_from_target(goal)
     for _ in range(40):
         obs, reward, terminated, truncated, info = env.step(action)
-        if truncated:
+        if terminated:
             break
-    assert truncated and info["numerical_failure"] and not terminated
+    assert terminated and info["numerical_failure"] and not truncated
     assert np.all(np.isfinite(obs)) and np.isfinite(reward)
     assert all(np.all(np.isfinite(v)) for v in info["ticks"].values())
     assert np.all(np.linalg.norm(info["ticks"]["qvel"], axis=1) < 1e3)
@@ -56,8 +56,8 @@ def test_mujoco_instability_warnings_are_counted_and_every_one_ends_the_step(mak
     assert not any(info["mujoco_warnings"].values())
     counts = []
     for _ in range(3):
-        obs, _, _, truncated, info = env.step(np.array([0.3, 0.3]))
-        assert truncated and info["numerical_failure"]
+        obs, _, terminated, _, info = env.step(np.array([0.3, 0.3]))
+        assert terminated and info["numerical_failure"]
         np.testing.assert_array_equal(env.data.qpos, q0)
         np.testing.assert_array_equal(obs, obs0)
         counts.append(info["mujoco_warnings"]["badqpos"])
@@ -104,3 +104,41 @@ def test_vector_env_stacks_the_infos_of_a_failed_step(silent, env_id):
     envs.close()
     assert failed[0] and not failed[1]
     assert infos["ticks"]["valid"].shape == (2, env.unwrapped.ticks_per_step)
+
+
+@pytest.mark.parametrize("env_id", BLOW_UPS)
+@pytest.mark.parametrize("penalty", [0.0, 10.0, 3.5])
+def test_failure_penalty_is_charged_on_the_failed_step_only(silent, env_id, penalty):
+    """The blow-up ends the episode; ``reward_failure`` makes sure it costs the policy."""
+    env = gym.make(env_id, controller="rac", failure_penalty=penalty, max_episode_steps=None)
+    ee0, goal = BLOW_UPS[env_id]
+    env.reset(seed=0, options={"ee0": ee0, "goal": goal})
+    action = env.unwrapped.action_from_target(goal)
+    charged = []
+    terminated = False
+    while not terminated:
+        _, reward, terminated, _, info = env.step(action)
+        charged.append(info["reward_failure"])
+    env.close()
+    assert info["numerical_failure"]
+    assert charged[:-1] == [0.0] * (len(charged) - 1) and charged[-1] == -penalty
+    other = sum(v for k, v in info.items() if k.startswith("reward_") and k != "reward_failure")
+    assert reward == pytest.approx(other - penalty)
+
+
+@pytest.mark.parametrize("env_id", BLOW_UPS)
+@pytest.mark.parametrize("terminate", [True, False])
+def test_failure_terminates_or_truncates_as_asked(silent, env_id, terminate):
+    env = gym.make(env_id, controller="rac", terminate_on_failure=terminate, max_episode_steps=None)
+    ee0, goal = BLOW_UPS[env_id]
+    env.reset(seed=0, options={"ee0": ee0, "goal": goal})
+    action = env.unwrapped.action_from_target(goal)
+    ends = []
+    for _ in range(40):
+        _, _, terminated, truncated, info = env.step(action)
+        ends.append((terminated, truncated))
+        if terminated or truncated:
+            break
+    env.close()
+    assert info["numerical_failure"] and ends[-1] == (terminate, not terminate)
+    assert not any(any(end) for end in ends[:-1])

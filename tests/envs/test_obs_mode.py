@@ -38,9 +38,9 @@ def _rollout(env, goal, actions):
     obs, _ = env.reset(seed=5, options={"goal": goal} if goal is not None else None)
     steps = []
     for action in actions:
-        obs, reward, _, truncated, info = env.step(action)
+        obs, reward, terminated, truncated, info = env.step(action)
         steps.append((obs, reward, info))
-        if truncated:
+        if terminated or truncated:
             break
     return steps
 

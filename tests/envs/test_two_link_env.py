@@ -141,6 +141,8 @@ def test_unreachable_fraction_controls_the_sampled_goals(make_env):
         ({"action_mode": "relative"}, ValueError, "action_mode"),
         ({"unreachable_fraction": 1.5}, ValueError, "unreachable_fraction"),
         ({"max_speed": 0.0}, ValueError, "max_speed"),
+        ({"failure_penalty": -1.0}, ValueError, "failure_penalty"),
+        ({"failure_penalty": float("nan")}, ValueError, "failure_penalty"),
         ({"damping": -0.1}, ValueError, "damping"),
         ({"damping": "lin-wu"}, TypeError, "damping"),
         ({"render_mode": "ascii"}, ValueError, "render_mode"),
