@@ -6,6 +6,7 @@ This folder ships in the wheel as the subpackage ``drrac_gym.agents`` (see pypro
 package imports it except the ``train`` command.
 
 * ``train.py`` — PPO / SAC / TD3 on any registered env id (see its module docstring).
+* ``demonstrations.py`` — warm start of SAC / TD3 from a scripted baseline (``train --demo``).
 * ``hyperparams/{ppo,sac,td3}.yml`` — hyperparameters in rl-zoo3's format, keyed by env id.
 * ``pretrained/`` — shipped policies (``.zip``) with a manifest each (``.json``); see
   :func:`pretrained_path`.

@@ -26,8 +26,14 @@ seed, timesteps, wall time, git commit, package versions and the final evaluatio
 to PATH.json and the ``VecNormalize`` statistics to PATH_vecnormalize.pkl (how
 ``agents/pretrained/`` is filled; ``drrac-gym evaluate`` finds the statistics there).
 
+``--demo BASELINE`` (SAC, TD3; one env) warm-starts the agent from a scripted baseline of
+:mod:`drrac_gym.baselines` when training starts: ``--demo-episodes`` noisy episodes of it in the
+replay buffer, ``--bc-steps`` of behaviour cloning of the actor, ``--critic-warmup-steps`` of
+critic training with the actor frozen (:mod:`drrac_gym.agents.demonstrations`).
+
 Evaluation episodes are deterministic (``predict(deterministic=True)``) on a separate env from
-reset seeds ``eval_seed + i``, so every evaluation during training sees the same episodes.
+reset seeds ``eval_seed + i``, so every evaluation during training sees the same episodes; the
+first is at timestep 0, before any training step (after the warm start with ``--demo``).
 """
 
 from __future__ import annotations
@@ -45,6 +51,7 @@ from typing import Any
 
 import numpy as np
 from drrac_gym.agents import HYPERPARAMS_DIR
+from drrac_gym.agents.demonstrations import make_demonstration_start
 
 ALGOS = ("ppo", "sac", "td3")
 #: rl-zoo3 keys this trainer understands besides the algorithm's own keyword arguments.
@@ -171,6 +178,9 @@ def make_eval_callback(env_id: str, env_kwargs: dict[str, Any], out_dir: str, ev
             self.csv_path = os.path.join(out_dir, "evaluations.csv")
             self.rows: list[dict[str, Any]] = []
 
+        def _on_training_start(self) -> None:
+            self.evaluate()
+
         def _on_step(self) -> bool:
             if self.num_timesteps - self.last >= eval_freq:
                 self.last = self.num_timesteps
@@ -296,6 +306,8 @@ def train(args: argparse.Namespace) -> dict[str, Any]:
     params = load_hyperparams(algo, args.env, args.conf_file, overrides)
     timesteps = int(float(args.timesteps if args.timesteps is not None else params["n_timesteps"]))
     n_envs = int(args.n_envs if args.n_envs is not None else params.get("n_envs", 1))
+    if args.demo is not None:
+        _check_demo_args(args, algo, n_envs)
 
     git = _git_commit()  # at the start: the code this run executes
     torch.set_num_threads(args.threads)
@@ -316,6 +328,10 @@ def train(args: argparse.Namespace) -> dict[str, Any]:
     evaluation = make_eval_callback(args.env, env_kwargs, args.out, args.eval_freq,
                                     args.eval_episodes, args.eval_seed)
     callbacks = [evaluation]
+    if args.demo is not None:
+        callbacks.insert(0, make_demonstration_start(
+            args.env, env_kwargs, args.demo, args.demo_episodes, args.demo_noise, args.bc_steps,
+            args.critic_warmup_steps, args.bc_per_rollout, args.demo_seed))
     if args.checkpoint_freq > 0:
         callbacks.append(CheckpointCallback(
             max(args.checkpoint_freq // n_envs, 1), os.path.join(args.out, "checkpoints"),
@@ -365,6 +381,24 @@ def train(args: argparse.Namespace) -> dict[str, Any]:
     return manifest
 
 
+def _check_demo_args(args: argparse.Namespace, algo: str, n_envs: int) -> None:
+    from drrac_gym.baselines import BASELINES
+
+    if algo == "ppo":
+        raise TrainingError("--demo needs a replay buffer: algorithm sac or td3")
+    if n_envs != 1:
+        raise TrainingError(f"--demo fills the replay buffer of one env; got --n-envs {n_envs}")
+    if args.demo not in BASELINES:
+        raise TrainingError(f"--demo: unknown baseline {args.demo!r}; allowed: {', '.join(BASELINES)}")
+    for name in ("demo_episodes", "bc_steps", "critic_warmup_steps", "bc_per_rollout"):
+        if getattr(args, name) < 0:
+            raise TrainingError(f"--{name.replace('_', '-')} must be >= 0, got {getattr(args, name)}")
+    if args.demo_episodes == 0:
+        raise TrainingError("--demo-episodes must be >= 1 with --demo")
+    if not args.demo_noise >= 0:
+        raise TrainingError(f"--demo-noise must be >= 0, got {args.demo_noise}")
+
+
 def _make_env(env_id: str, **kwargs: Any) -> Any:
     """``gym.make`` after registering the envs (also in ``SubprocVecEnv`` workers)."""
     import gymnasium as gym
@@ -394,6 +428,11 @@ def _command_args(args: argparse.Namespace) -> list[str]:
             out += [flag, str(value)]
     if args.hyperparams:
         out += ["--hyperparams", *[f"'{a}'" for a in args.hyperparams]]
+    if args.demo is not None:
+        out += ["--demo", args.demo, "--demo-episodes", str(args.demo_episodes), "--demo-noise",
+                str(args.demo_noise), "--demo-seed", str(args.demo_seed), "--bc-steps",
+                str(args.bc_steps), "--critic-warmup-steps", str(args.critic_warmup_steps),
+                "--bc-per-rollout", str(args.bc_per_rollout)]
     out += ["--eval-freq", str(args.eval_freq), "--eval-episodes", str(args.eval_episodes),
             "--keep", args.keep]
     return out
@@ -455,6 +494,21 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
     parser.add_argument("--keep", choices=("final", "best"), default="final",
                         help="the model the manifest, final evaluation and --save-as describe: "
                         "the final one or the best evaluated (best_model.zip)")
+    parser.add_argument("--demo", default=None, metavar="BASELINE",
+                        help="warm-start SAC / TD3 from this scripted baseline (goal, projected, "
+                        "detour): replay prefill, behaviour cloning, critic warm-up")
+    parser.add_argument("--demo-episodes", type=int, default=200,
+                        help="demonstration episodes in the replay buffer (default 200)")
+    parser.add_argument("--demo-noise", type=float, default=0.1,
+                        help="std of the Gaussian noise on the demonstrated actions (default 0.1)")
+    parser.add_argument("--demo-seed", type=int, default=1_000_000,
+                        help="demonstration episode i uses reset seed DEMO_SEED + i")
+    parser.add_argument("--bc-steps", type=int, default=3000,
+                        help="behaviour-cloning minibatches of the actor (default 3000)")
+    parser.add_argument("--critic-warmup-steps", type=int, default=3000,
+                        help="gradient steps with the actor frozen after cloning (default 3000)")
+    parser.add_argument("--bc-per-rollout", type=int, default=0,
+                        help="Q-filtered behaviour-cloning steps after every rollout (default 0)")
     parser.add_argument("--max-minutes", type=float, default=None,
                         help="stop training after this much wall time (min)")
     parser.add_argument("--threads", type=int, default=1, help="torch threads")

@@ -41,7 +41,7 @@ def test_sac_run_saves_checkpoints_evaluations_manifest_and_reloads(tmp_path):
     assert os.listdir(out / "tb"), "TensorBoard logs"
     with open(out / "evaluations.csv") as f:
         rows = list(csv.DictReader(f))
-    assert [int(r["timesteps"]) for r in rows] == [200, 400]
+    assert [int(r["timesteps"]) for r in rows] == [0, 200, 400]  # 0: the untrained policy
     assert {"return", "fluctuation_count", "degenerate_joint_travel", "self_motion"} <= set(rows[0])
     manifest = json.loads((tmp_path / "shipped" / "policy.json").read_text())
     assert manifest["env_id"] == "drrac_gym/TwoLink-v0"
@@ -134,6 +134,11 @@ def test_every_env_has_hyperparameters_that_build_the_algorithm(algo):
     (["--hyperparams", "frame_stack=4"], "frame_stack"),
     (["--hyperparams", "policy_kwargs=dict(net_arch=[16"], "cannot evaluate"),
     (["--hyperparams", "learning_rate=exp_1e-3"], "learning_rate"),
+    (["--algo", "ppo", "--demo", "detour"], "--demo needs a replay buffer"),
+    (["--demo", "detour", "--n-envs", "2"], "--demo fills the replay buffer of one env"),
+    (["--demo", "oracle"], "--demo: unknown baseline 'oracle'; allowed: goal, projected, detour"),
+    (["--demo", "detour", "--bc-steps", "-1"], "--bc-steps must be >= 0"),
+    (["--demo", "detour", "--demo-noise", "nan"], "--demo-noise must be >= 0"),
 ])
 def test_bad_input_is_one_line_naming_it(tmp_path, capsys, argv, match):
     assert main([*argv, "--out", str(tmp_path)]) == 2
