@@ -62,8 +62,6 @@ def test_policy_loads_and_evaluates_deterministically(name):
     assert all(np.isfinite(r["return"]) for r in first)
 
 
-@pytest.mark.xfail(strict=True, reason="issue 6 acceptance not met: the shipped SAC policy (24 min "
-                   "on the shared CPU) does not beat GoalPolicy in mean return (README table)")
 def test_darac_two_link_policy_beats_goal_policy():
     name = "sac_TwoLink-v0_darac"
     rows = evaluate(_config(name, ("goal", pretrained_path(name)), ACCEPTANCE_EPISODES,
