@@ -166,7 +166,7 @@ class BehaviourCloning:
 
 
 def make_demonstration_start(env_id: str, env_kwargs: dict[str, Any], baseline: str,
-                             episodes: int, noise: float, bc_steps: int, critic_steps: int,
+                             margin: float | None, episodes: int, noise: float, bc_steps: int, critic_steps: int,
                              bc_per_rollout: int, seed: int):
     """The SB3 callback that runs steps 1–3 of the module docstring when training starts and,
     with ``bc_per_rollout`` > 0, that many Q-filtered cloning steps after every rollout (before
@@ -181,8 +181,8 @@ def make_demonstration_start(env_id: str, env_kwargs: dict[str, Any], baseline: 
             rng = np.random.default_rng(seed)
             env = gym.make(env_id, **env_kwargs)
             try:
-                demos = rollout_demonstrations(env, make_baseline(baseline, env), episodes, noise,
-                                               seed, rng)
+                policy = make_baseline(baseline, env, margin)
+                demos = rollout_demonstrations(env, policy, episodes, noise, seed, rng)
             finally:
                 env.close()
             vn = self.model.get_vec_normalize_env()

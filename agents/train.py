@@ -330,7 +330,8 @@ def train(args: argparse.Namespace) -> dict[str, Any]:
     callbacks = [evaluation]
     if args.demo is not None:
         callbacks.insert(0, make_demonstration_start(
-            args.env, env_kwargs, args.demo, args.demo_episodes, args.demo_noise, args.bc_steps,
+            args.env, env_kwargs, args.demo, args.demo_margin, args.demo_episodes, args.demo_noise,
+            args.bc_steps,
             args.critic_warmup_steps, args.bc_per_rollout, args.demo_seed))
     if args.checkpoint_freq > 0:
         callbacks.append(CheckpointCallback(
@@ -395,6 +396,8 @@ def _check_demo_args(args: argparse.Namespace, algo: str, n_envs: int) -> None:
             raise TrainingError(f"--{name.replace('_', '-')} must be >= 0, got {getattr(args, name)}")
     if args.demo_episodes == 0:
         raise TrainingError("--demo-episodes must be >= 1 with --demo")
+    if args.demo_margin is not None and not args.demo_margin >= 0:
+        raise TrainingError(f"--demo-margin must be >= 0, got {args.demo_margin}")
     if not args.demo_noise >= 0:
         raise TrainingError(f"--demo-noise must be >= 0, got {args.demo_noise}")
 
@@ -429,7 +432,8 @@ def _command_args(args: argparse.Namespace) -> list[str]:
     if args.hyperparams:
         out += ["--hyperparams", *[f"'{a}'" for a in args.hyperparams]]
     if args.demo is not None:
-        out += ["--demo", args.demo, "--demo-episodes", str(args.demo_episodes), "--demo-noise",
+        out += ["--demo", args.demo, *(["--demo-margin", str(args.demo_margin)]
+                                       if args.demo_margin is not None else []), "--demo-episodes", str(args.demo_episodes), "--demo-noise",
                 str(args.demo_noise), "--demo-seed", str(args.demo_seed), "--bc-steps",
                 str(args.bc_steps), "--critic-warmup-steps", str(args.critic_warmup_steps),
                 "--bc-per-rollout", str(args.bc_per_rollout)]
@@ -497,6 +501,8 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
     parser.add_argument("--demo", default=None, metavar="BASELINE",
                         help="warm-start SAC / TD3 from this scripted baseline (goal, projected, "
                         "detour): replay prefill, behaviour cloning, critic warm-up")
+    parser.add_argument("--demo-margin", type=float, default=None,
+                        help="margin (m) of the projected / detour baseline (default: theirs)")
     parser.add_argument("--demo-episodes", type=int, default=200,
                         help="demonstration episodes in the replay buffer (default 200)")
     parser.add_argument("--demo-noise", type=float, default=0.1,

@@ -120,15 +120,15 @@ def test_frozen_actor_is_unchanged_by_training_while_the_critic_learns(env):
 @pytest.mark.parametrize("algo", ["sac", "td3"])
 def test_demo_run_evaluates_the_warm_started_policy_first(tmp_path, algo):
     out = tmp_path / "run"
-    argv = ["--algo", algo, "--controller", "darac", "--env-kwargs", json.dumps({"action_mode": "goal_offset", "action_scale": 0.5}),
-            "--timesteps", "200", "--hyperparams", "learning_starts=0",
-            "policy_kwargs=dict(net_arch=[16, 16])", "--demo", "projected", "--demo-episodes", "2",
+    kwargs = json.dumps({"action_mode": "goal_offset", "action_scale": 0.5})
+    argv = ["--algo", algo, "--controller", "darac", "--env-kwargs", kwargs, "--timesteps", "200",
+            "--hyperparams", "learning_starts=0", "policy_kwargs=dict(net_arch=[16, 16])",
+            "--demo", "projected", "--demo-margin", "0.05", "--demo-episodes", "2",
             "--bc-steps", "20", "--critic-warmup-steps", "10", "--bc-per-rollout", "2",
-            "--eval-freq", "200",
-            "--eval-episodes", "1", "--final-eval-episodes", "0", "--checkpoint-freq", "0",
-            "--out", str(out), "--no-progress"]
+            "--eval-freq", "200", "--eval-episodes", "1", "--final-eval-episodes", "0",
+            "--checkpoint-freq", "0", "--out", str(out), "--no-progress"]
     assert main(argv) == 0
     with open(out / "evaluations.csv") as f:
         assert [int(r["timesteps"]) for r in csv.DictReader(f)] == [0, 200]
     manifest = json.loads((out / "manifest.json").read_text())
-    assert "--demo projected --demo-episodes 2" in manifest["command"]
+    assert "--demo projected --demo-margin 0.05 --demo-episodes 2" in manifest["command"]

@@ -139,6 +139,7 @@ def test_every_env_has_hyperparameters_that_build_the_algorithm(algo):
     (["--demo", "oracle"], "--demo: unknown baseline 'oracle'; allowed: goal, projected, detour"),
     (["--demo", "detour", "--bc-steps", "-1"], "--bc-steps must be >= 0"),
     (["--demo", "detour", "--demo-noise", "nan"], "--demo-noise must be >= 0"),
+    (["--demo", "detour", "--demo-margin", "-0.1"], "--demo-margin must be >= 0"),
 ])
 def test_bad_input_is_one_line_naming_it(tmp_path, capsys, argv, match):
     assert main([*argv, "--out", str(tmp_path)]) == 2
