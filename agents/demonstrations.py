@@ -8,9 +8,10 @@
    observations and rewards, terminations apart from time-limit truncations, as SB3 stores them)
    go into the model's replay buffer, and the ``VecNormalize`` statistics, if any, are updated
    with them as if they had passed through the training env.
-2. **Behaviour cloning** of the actor for ``bc_steps`` minibatches of the buffer: SAC maximises
-   the log-likelihood of the demonstrated actions under its squashed Gaussian (mean and spread);
-   TD3 minimises the squared error of its deterministic action (and copies the actor to its target).
+2. **Behaviour cloning** of the actor for ``bc_steps`` minibatches of the demonstrations
+   (:class:`BehaviourCloning`): SAC maximises the log-likelihood of the demonstrated actions
+   under its squashed Gaussian (mean and spread); TD3 minimises the squared error of its
+   deterministic action (and copies the actor to its target).
 3. **Critic warm-up**: ``critic_steps`` of the algorithm's own gradient steps with the actor
    frozen, so that the critic values the cloned policy before the actor follows it.
 4. Optionally, during training, **Q-filtered cloning**: ``bc_per_rollout`` cloning steps after
@@ -18,9 +19,9 @@
    actor's own (:class:`BehaviourCloning`).
 
 This is the recipe of SAC/DDPG "from demonstrations" (Večerík et al. 2017, arXiv:1707.08817;
-Nair et al. 2018, arXiv:1709.10089) with the cloning loss as separate, interleaved actor steps instead of a term of the
-actor's loss; the demonstrations also stay in the replay buffer as ordinary transitions (until
-it is full).
+Nair et al. 2018, arXiv:1709.10089) with the cloning loss as separate, interleaved actor steps
+instead of a term of the actor's loss; the demonstrations also stay in the replay buffer as
+ordinary transitions (until it is full).
 """
 
 from __future__ import annotations

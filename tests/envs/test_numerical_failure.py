@@ -65,8 +65,8 @@ def test_mujoco_instability_warnings_are_counted_and_every_one_ends_the_step(mak
     assert not any(env.reset(seed=0)[1]["mujoco_warnings"].values())
 
 
-def _blow_up_env(env_id):
-    env = gym.make(env_id, controller="rac", max_episode_steps=None)
+def _blow_up_env(env_id, **kwargs):
+    env = gym.make(env_id, controller="rac", max_episode_steps=None, **kwargs)
     ee0, goal = BLOW_UPS[env_id]
     return env, {"ee0": ee0, "goal": goal}, env.unwrapped.action_from_target(goal)
 
@@ -110,10 +110,8 @@ def test_vector_env_stacks_the_infos_of_a_failed_step(silent, env_id):
 @pytest.mark.parametrize("penalty", [0.0, 10.0, 3.5])
 def test_failure_penalty_is_charged_on_the_failed_step_only(silent, env_id, penalty):
     """The blow-up ends the episode; ``reward_failure`` makes sure it costs the policy."""
-    env = gym.make(env_id, controller="rac", failure_penalty=penalty, max_episode_steps=None)
-    ee0, goal = BLOW_UPS[env_id]
-    env.reset(seed=0, options={"ee0": ee0, "goal": goal})
-    action = env.unwrapped.action_from_target(goal)
+    env, options, action = _blow_up_env(env_id, failure_penalty=penalty)
+    env.reset(seed=0, options=options)
     charged = []
     terminated = False
     while not terminated:
@@ -129,10 +127,8 @@ def test_failure_penalty_is_charged_on_the_failed_step_only(silent, env_id, pena
 @pytest.mark.parametrize("env_id", BLOW_UPS)
 @pytest.mark.parametrize("terminate", [True, False])
 def test_failure_terminates_or_truncates_as_asked(silent, env_id, terminate):
-    env = gym.make(env_id, controller="rac", terminate_on_failure=terminate, max_episode_steps=None)
-    ee0, goal = BLOW_UPS[env_id]
-    env.reset(seed=0, options={"ee0": ee0, "goal": goal})
-    action = env.unwrapped.action_from_target(goal)
+    env, options, action = _blow_up_env(env_id, terminate_on_failure=terminate)
+    env.reset(seed=0, options=options)
     ends = []
     for _ in range(40):
         _, _, terminated, truncated, info = env.step(action)
