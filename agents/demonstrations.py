@@ -26,8 +26,9 @@ ordinary transitions (until it is full).
 
 from __future__ import annotations
 
+from collections.abc import Iterator
 from contextlib import contextmanager
-from typing import Any, Iterator
+from typing import Any
 
 import numpy as np
 
@@ -166,9 +167,9 @@ class BehaviourCloning:
             polyak_update(self.model.actor.parameters(), self.model.actor_target.parameters(), 1.0)
 
 
-def make_demonstration_start(env_id: str, env_kwargs: dict[str, Any], baseline: str,
-                             margin: float | None, episodes: int, noise: float, bc_steps: int, critic_steps: int,
-                             bc_per_rollout: int, seed: int):
+def make_demonstration_start(env_id: str, env_kwargs: dict[str, Any], baseline: str, *,
+                             margin: float | None, episodes: int, noise: float, bc_steps: int,
+                             critic_steps: int, bc_per_rollout: int, seed: int):
     """The SB3 callback that runs steps 1–3 of the module docstring when training starts and,
     with ``bc_per_rollout`` > 0, that many Q-filtered cloning steps after every rollout (before
     the algorithm's own gradient steps)."""

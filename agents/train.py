@@ -330,9 +330,9 @@ def train(args: argparse.Namespace) -> dict[str, Any]:
     callbacks = [evaluation]
     if args.demo is not None:
         callbacks.insert(0, make_demonstration_start(
-            args.env, env_kwargs, args.demo, args.demo_margin, args.demo_episodes, args.demo_noise,
-            args.bc_steps,
-            args.critic_warmup_steps, args.bc_per_rollout, args.demo_seed))
+            args.env, env_kwargs, args.demo, margin=args.demo_margin, episodes=args.demo_episodes,
+            noise=args.demo_noise, bc_steps=args.bc_steps, critic_steps=args.critic_warmup_steps,
+            bc_per_rollout=args.bc_per_rollout, seed=args.demo_seed))
     if args.checkpoint_freq > 0:
         callbacks.append(CheckpointCallback(
             max(args.checkpoint_freq // n_envs, 1), os.path.join(args.out, "checkpoints"),
@@ -391,11 +391,11 @@ def _check_demo_args(args: argparse.Namespace, algo: str, n_envs: int) -> None:
         raise TrainingError(f"--demo fills the replay buffer of one env; got --n-envs {n_envs}")
     if args.demo not in BASELINES:
         raise TrainingError(f"--demo: unknown baseline {args.demo!r}; allowed: {', '.join(BASELINES)}")
-    for name in ("demo_episodes", "bc_steps", "critic_warmup_steps", "bc_per_rollout"):
+    if args.demo_episodes < 1:
+        raise TrainingError(f"--demo-episodes must be >= 1, got {args.demo_episodes}")
+    for name in ("bc_steps", "critic_warmup_steps", "bc_per_rollout"):
         if getattr(args, name) < 0:
             raise TrainingError(f"--{name.replace('_', '-')} must be >= 0, got {getattr(args, name)}")
-    if args.demo_episodes == 0:
-        raise TrainingError("--demo-episodes must be >= 1 with --demo")
     if args.demo_margin is not None and not args.demo_margin >= 0:
         raise TrainingError(f"--demo-margin must be >= 0, got {args.demo_margin}")
     if not args.demo_noise >= 0:
@@ -432,11 +432,14 @@ def _command_args(args: argparse.Namespace) -> list[str]:
     if args.hyperparams:
         out += ["--hyperparams", *[f"'{a}'" for a in args.hyperparams]]
     if args.demo is not None:
-        out += ["--demo", args.demo, *(["--demo-margin", str(args.demo_margin)]
-                                       if args.demo_margin is not None else []), "--demo-episodes", str(args.demo_episodes), "--demo-noise",
-                str(args.demo_noise), "--demo-seed", str(args.demo_seed), "--bc-steps",
-                str(args.bc_steps), "--critic-warmup-steps", str(args.critic_warmup_steps),
-                "--bc-per-rollout", str(args.bc_per_rollout)]
+        for flag, value in (("--demo", args.demo), ("--demo-margin", args.demo_margin),
+                            ("--demo-episodes", args.demo_episodes),
+                            ("--demo-noise", args.demo_noise), ("--demo-seed", args.demo_seed),
+                            ("--bc-steps", args.bc_steps),
+                            ("--critic-warmup-steps", args.critic_warmup_steps),
+                            ("--bc-per-rollout", args.bc_per_rollout)):
+            if value is not None:
+                out += [flag, str(value)]
     out += ["--eval-freq", str(args.eval_freq), "--eval-episodes", str(args.eval_episodes),
             "--keep", args.keep]
     return out

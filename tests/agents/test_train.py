@@ -138,6 +138,7 @@ def test_every_env_has_hyperparameters_that_build_the_algorithm(algo):
     (["--demo", "detour", "--n-envs", "2"], "--demo fills the replay buffer of one env"),
     (["--demo", "oracle"], "--demo: unknown baseline 'oracle'; allowed: goal, projected, detour"),
     (["--demo", "detour", "--bc-steps", "-1"], "--bc-steps must be >= 0"),
+    (["--demo", "detour", "--demo-episodes", "0"], "--demo-episodes must be >= 1"),
     (["--demo", "detour", "--demo-noise", "nan"], "--demo-noise must be >= 0"),
     (["--demo", "detour", "--demo-margin", "-0.1"], "--demo-margin must be >= 0"),
 ])
