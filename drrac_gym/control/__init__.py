@@ -4,6 +4,7 @@ No MuJoCo or Gymnasium here: every function maps arrays to arrays and is tested 
 equations of the DRRAC paper (see ``paper/MATH.md``).
 """
 
+from .arm_batch import BatchArmController, BatchOutput, available_cores
 from .arm_controller import (
     TORQUE_HOLDS,
     ArmController,
@@ -18,7 +19,7 @@ from .command import (
     orientation_error,
     task_acceleration,
 )
-from .controller import ResolvedAccelerationController
+from .controller import BatchLawResult, ResolvedAccelerationController
 from .damping import (
     SINGULAR_BAND,
     ConstantDamping,
@@ -56,6 +57,9 @@ __all__ = [
     "SINGULAR_BAND",
     "TORQUE_HOLDS",
     "ArmController",
+    "BatchArmController",
+    "BatchLawResult",
+    "BatchOutput",
     "ConstantDamping",
     "ControlOutput",
     "DampingSchedule",
@@ -67,6 +71,7 @@ __all__ = [
     "ResolvedAccelerationController",
     "TaskSpace",
     "as_damping",
+    "available_cores",
     "check_joint_motors",
     "damped_pinv",
     "darac_acceleration",

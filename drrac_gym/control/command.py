@@ -48,7 +48,9 @@ def task_acceleration(
     constant targets, where this is exactly eq. 37).
 
     Args:
-        error: (m,) task error e = [e_r; e_o] (m, and the orientation form's units).
+        error: (m,) task error e = [e_r; e_o] (m, and the orientation form's units), or a stack
+            (N, m) of N arms' errors (then xdot, jdot_qdot, xd_d, xdd_d are (N, m) too, and
+            each arm gets the bits it would get alone).
         xdot: (m,) task velocity ẋ = J q̇.
         jdot_qdot: (m,) drift term J̇ q̇.
         kp, kd: scalars or (m,) per-axis gains K_P [1/s²], K_D [1/s].
@@ -57,21 +59,30 @@ def task_acceleration(
         xd_d, xdd_d: (m,) desired task velocity and acceleration, or None for zero.
 
     Returns:
-        (m,) a* (task units/s²).
+        (m,) or (N, m) a* (task units/s²).
     """
     pe = kp * error
     if max_speed is not None:
         rows = slice(None) if speed_rows is None else speed_rows
         kd_rows = kd[rows] if np.ndim(kd) else kd
-        speed = float(np.linalg.norm(pe[rows] / kd_rows))
-        if speed > max_speed:
+        u = pe[..., rows] / kd_rows
+        speed = np.sqrt(_dot(u, u))
+        fast = speed > max_speed
+        if np.any(fast):
             pe = np.array(pe, dtype=float)
-            pe[rows] *= max_speed / speed
+            scale = np.divide(max_speed, speed, out=np.ones_like(speed), where=fast)
+            pe[..., rows] *= scale[..., None]
     a = pe - kd * xdot if xd_d is None else pe + kd * (xd_d - xdot)
     a -= jdot_qdot
     if xdd_d is not None:
         a += xdd_d
     return a
+
+
+def _dot(u: np.ndarray, v: np.ndarray) -> np.ndarray:
+    """uᵀv over the last axis of (..., k) stacks, each row as one BLAS dot product (the bits of
+    ``u @ v`` for one row, whatever the stack's size)."""
+    return np.matmul(u[..., None, :], v[..., :, None])[..., 0, 0]
 
 
 def _check_form(form: str, who: str) -> None:
@@ -100,21 +111,24 @@ def orientation_error(
     """
     _check_form(form, "orientation_error")
     qe = quat_multiply(quat_desired, quat_conjugate(quat_current))
-    norm = math.sqrt(float(qe @ qe))
-    if qe[0] < 0.0:
-        norm = -norm
-    qe /= norm
-    w = float(qe[0])
-    v = qe[1:]
+    norm = np.sqrt(_dot(qe, qe))
+    w = qe[..., 0]
+    qe /= np.where(w < 0.0, -norm, norm)[..., None]
+    w = qe[..., 0]
+    v = qe[..., 1:]
     if form == "sin_half":
         return v
     if form == "sin":
-        return (2.0 * w) * v
+        return (2.0 * w)[..., None] * v
     if form == "tan_half":
-        return v / max(w, np.finfo(float).tiny)
-    s = math.sqrt(float(v @ v))
-    scale = 2.0 / w if s < _SMALL else 2.0 * math.atan2(s, w) / s
-    return scale * v
+        return v / np.maximum(w, np.finfo(float).tiny)[..., None]
+    s = np.sqrt(_dot(v, v))
+    # math.atan2 per row: the scalar library function, the same bits for one row or many.
+    angle = np.array([math.atan2(y, x) for y, x in zip(np.ravel(s).tolist(), np.ravel(w).tolist())])
+    small = s < _SMALL
+    with np.errstate(divide="ignore", invalid="ignore"):
+        scale = np.where(small, 2.0 / w, 2.0 * angle.reshape(np.shape(s)) / s)
+    return scale[..., None] * v
 
 
 def orientation_energy(theta: float, form: str = "sin_half") -> float:

@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 from collections.abc import Callable
+from typing import NamedTuple
 
 import numpy as np
 
@@ -10,12 +11,49 @@ from drrac_gym import validation as check
 from drrac_gym.errors import ArgumentTypeError, InvalidArgumentError
 
 from .damping import DampingSchedule, LinWuDamping, as_damping
-from .laws import LAW_NAMES, LawResult, _solve, rac_acceleration
+from .laws import LAW_NAMES, LawResult, _solve, combine, rac_acceleration
 
-__all__ = ["ResolvedAccelerationController"]
+__all__ = ["BatchLawResult", "ResolvedAccelerationController"]
 
 
 _DEFAULT_DAMPING = LinWuDamping()
+
+
+class BatchLawResult(NamedTuple):
+    """A law's output for N arms (:meth:`ResolvedAccelerationController.solve_batch`).
+
+    Attributes:
+        qdd: (N, n) q̈* [rad/s²]. sigma: (N, m) singular values, descending. Vt: (N, n, n).
+        rho: (N,) damping ρ per arm. failed: (N,) bool, the arms whose J was not finite or whose
+        SVD did not converge (their other rows are meaningless).
+    """
+
+    qdd: np.ndarray
+    sigma: np.ndarray
+    Vt: np.ndarray
+    rho: np.ndarray
+    failed: np.ndarray
+
+
+def _batch_svd(J: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
+    """``np.linalg.svd`` of a stack (N, m, n) (one LAPACK ``gesdd`` per arm, the bits of
+    :func:`~drrac_gym.control.laws.svd` for each), with the arms that fail marked instead of
+    failing the stack: returns U, σ, Vᵀ and the failure mask (N,)."""
+    failed = ~np.isfinite(J).all(axis=(1, 2))
+    if failed.any():
+        J = np.where(failed[:, None, None], 0.0, J)
+    try:
+        U, sigma, Vt = np.linalg.svd(J)
+    except np.linalg.LinAlgError:  # LAPACK did not converge for some arm: find which, alone
+        U = np.zeros((J.shape[0], J.shape[1], J.shape[1]))
+        sigma = np.zeros(J.shape[:2])
+        Vt = np.zeros((J.shape[0], J.shape[2], J.shape[2]))
+        for i, Ji in enumerate(J):
+            try:
+                U[i], sigma[i], Vt[i] = np.linalg.svd(Ji)
+            except np.linalg.LinAlgError:
+                failed[i] = True
+    return U, sigma, Vt, failed | ~np.isfinite(sigma[:, 0])
 
 
 def _check_C(C: object) -> float | np.ndarray:
@@ -110,6 +148,26 @@ class ResolvedAccelerationController:
 
     def __call__(self, J: np.ndarray, a: np.ndarray, qd: np.ndarray) -> LawResult:
         return self._fn(J, a, qd)
+
+    def solve_batch(self, J: np.ndarray, a: np.ndarray, qd: np.ndarray) -> BatchLawResult:
+        """The law for N arms at once: J (N, m, n), a* (N, m), q̇ (N, n) [rad/s]. One batched
+        SVD; ρ from each arm's σ_min through the schedule; each arm's row has the bits that
+        ``self(J[i], a[i], qd[i])`` gives."""
+        U, sigma, Vt, failed = _batch_svd(J)
+        if self._law == "rac":
+            rho = np.zeros(J.shape[0])
+        else:
+            damping = self._damping
+            rho = np.array([float(damping(s)) for s in sigma[:, -1].tolist()])
+        if self._law in ("rac", "darac"):
+            w = None
+        elif self._law == "drrac":
+            w = qd * (1.0 / self._dt)
+        elif isinstance(self._C, np.ndarray):
+            w = np.matmul(self._C, qd[:, :, None])[:, :, 0]
+        else:
+            w = qd * self._C
+        return BatchLawResult(combine(U, sigma, Vt, a, rho, w), sigma, Vt, rho, failed)
 
     def __repr__(self) -> str:
         return (

@@ -29,6 +29,7 @@ from scipy.linalg.lapack import dgesdd as _dgesdd
 __all__ = [
     "LAW_NAMES",
     "LawResult",
+    "combine",
     "damped_pinv",
     "darac_acceleration",
     "drrac_acceleration",
@@ -91,39 +92,67 @@ def singular_values(J: np.ndarray) -> np.ndarray:
 
 
 def _pinv_gains(sigma: np.ndarray, shape: tuple[int, ...]) -> np.ndarray:
-    """Moore–Penrose gains 1/σ_i, zero for σ_i <= eps·max(m, n)·σ_1 (NumPy's ``pinv`` cutoff)."""
-    if sigma.size == 0:
+    """Moore–Penrose gains 1/σ_i, zero for σ_i <= eps·max(m, n)·σ_1 (NumPy's ``pinv`` cutoff);
+    ``sigma`` (m,) or a stack (N, m), each row with its own σ_1."""
+    if sigma.shape[-1] == 0:
         return sigma.copy()
-    tol = _EPS * max(shape) * sigma[0]
+    tol = _EPS * max(shape[-2:]) * sigma[..., :1]
     return np.divide(1.0, sigma, out=np.zeros_like(sigma), where=sigma > tol)
 
 
-def _solve(J: np.ndarray, a: np.ndarray, damping: Damping, w: np.ndarray | None) -> LawResult:
-    """The shared SVD-form solver of the module docstring: one SVD, ρ from σ_min = σ[-1]."""
-    U, sigma, Vt = svd(J)
-    m = sigma.shape[0]
-    rho = float(damping(float(sigma[-1]))) if callable(damping) else float(damping)
-    rho2 = rho * rho
-    if rho2 > 0.0:
-        d = sigma * sigma
-        d += rho2
-        g = sigma / d
+def combine(U: np.ndarray, sigma: np.ndarray, Vt: np.ndarray, a: np.ndarray, rho: np.ndarray,
+            w: np.ndarray | None) -> np.ndarray:
+    """The SVD-form solve of the module docstring over a stack of N arms.
+
+    Args:
+        U (N, m, m), sigma (N, m), Vt (N, n, n): each arm's SVD of J (m <= n).
+        a: (N, m) task accelerations a*. rho: (N,) damping ρ per arm (0 selects the
+            pseudo-inverse limit for that arm). w: (N, n), or None (DARAC, RAC).
+    Returns:
+        (N, n) q̈*. Each arm's row is computed by the same operations whatever N is, so a
+        batch gives every arm the bits it would get alone.
+    """
+    m = sigma.shape[1]
+    rho2 = (rho * rho)[:, None]
+    exact = rho2[:, 0] == 0.0
+    d = sigma * sigma
+    d += rho2
+    if exact.any():  # the ρ → 0⁺ limit: Moore–Penrose gains, and h = 1 where they are 0
+        g = np.empty_like(sigma)
+        damped = ~exact
+        g[damped] = sigma[damped] / d[damped]
+        g[exact] = _pinv_gains(sigma[exact], (m, Vt.shape[1]))
     else:
-        g = _pinv_gains(sigma, J.shape)
-    c = a @ U
+        g = sigma / d
+    c = np.matmul(a[:, None, :], U)[:, 0, :]
     c *= g
     if w is not None:
-        r = Vt @ w
-        h = np.divide(rho2, d, out=d) if rho2 > 0.0 else g == 0.0
-        if r.shape[0] == m:
+        r = np.matmul(Vt, w[:, :, None])[:, :, 0]
+        if exact.any():
+            h = np.empty_like(sigma)
+            h[damped] = rho2[damped] / d[damped]
+            h[exact] = g[exact] == 0.0
+        else:
+            h = np.divide(rho2, d, out=d)
+        if r.shape[1] == m:
             r *= h
             c -= r
         else:
-            r[:m] *= h
-            r[:m] -= c
+            r[:, :m] *= h
+            r[:, :m] -= c
             np.negative(r, out=r)
             c = r
-    qdd = c @ Vt if c.shape[0] == Vt.shape[0] else c @ Vt[:m]
+    if c.shape[1] != Vt.shape[1]:
+        Vt = Vt[:, :m]
+    return np.matmul(c[:, None, :], Vt)[:, 0, :]
+
+
+def _solve(J: np.ndarray, a: np.ndarray, damping: Damping, w: np.ndarray | None) -> LawResult:
+    """One arm through :func:`combine`: one SVD, ρ from σ_min = σ[-1]."""
+    U, sigma, Vt = svd(J)
+    rho = float(damping(float(sigma[-1]))) if callable(damping) else float(damping)
+    qdd = combine(U[None], sigma[None], Vt[None], a[None], np.array([rho]),
+                  None if w is None else w[None])[0]
     return LawResult(qdd, sigma, Vt, rho)
 
 

@@ -22,23 +22,27 @@ __all__ = [
 
 
 def quat_multiply(p: np.ndarray, q: np.ndarray) -> np.ndarray:
-    """Hamilton product p ⊗ q of quaternions ``[w, x, y, z]``, shape (4,)."""
-    pw, px, py, pz = np.asarray(p, dtype=float).tolist()
-    qw, qx, qy, qz = np.asarray(q, dtype=float).tolist()
-    return np.array(
+    """Hamilton product p ⊗ q of quaternions ``[w, x, y, z]``, shape (4,) or stacks (..., 4)."""
+    p, q = np.asarray(p, dtype=float), np.asarray(q, dtype=float)
+    pw, px, py, pz = p[..., 0], p[..., 1], p[..., 2], p[..., 3]
+    qw, qx, qy, qz = q[..., 0], q[..., 1], q[..., 2], q[..., 3]
+    return np.stack(
         (
             pw * qw - px * qx - py * qy - pz * qz,
             pw * qx + px * qw + py * qz - pz * qy,
             pw * qy - px * qz + py * qw + pz * qx,
             pw * qz + px * qy - py * qx + pz * qw,
-        )
+        ),
+        axis=-1,
     )
 
 
 def quat_conjugate(q: np.ndarray) -> np.ndarray:
-    """Conjugate (inverse, for a unit quaternion) of ``[w, x, y, z]``: ``[w, −x, −y, −z]``."""
-    w, x, y, z = np.asarray(q, dtype=float).tolist()
-    return np.array((w, -x, -y, -z))
+    """Conjugate (inverse, for a unit quaternion) of ``[w, x, y, z]``: ``[w, −x, −y, −z]``;
+    (4,) or (..., 4)."""
+    conj = np.array(q, dtype=float)
+    np.negative(conj[..., 1:], out=conj[..., 1:])
+    return conj
 
 
 def quat_to_mat(quat: np.ndarray) -> np.ndarray:

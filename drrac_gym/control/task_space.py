@@ -16,7 +16,6 @@ arrays.
 
 from __future__ import annotations
 
-from collections.abc import Callable
 from dataclasses import dataclass, field
 
 import mujoco
@@ -79,20 +78,14 @@ class PositionSpace:
     def needs_rotation(self) -> bool:
         return False
 
-    def reader(self, xpos: np.ndarray, xmat: np.ndarray, base: np.ndarray
-               ) -> Callable[[], np.ndarray]:
-        """A function giving x (p,) [m, base frame] from the site's world position ``xpos`` (3,),
-        a view of MjData that it reads at each call, and the base origin ``base`` (3,); ``xmat``
-        is unused."""
+    def state(self, xpos: np.ndarray, xmat: np.ndarray, base: np.ndarray) -> np.ndarray:
+        """x (N, p) [m, base frame] of N arms from their sites' world positions ``xpos`` (N, 3)
+        and the base origin ``base`` (3,); ``xmat`` is unused."""
         index = self._index
-        if isinstance(index, slice):
-            ee, origin = xpos[index], base[index]
-            return lambda: ee - origin
-        origin = base[index]
-        return lambda: xpos[index] - origin
+        return xpos[:, index] - base[index]
 
     def error(self, x: np.ndarray, target: np.ndarray) -> np.ndarray:
-        """e = target − x (p,) [m]."""
+        """e = target − x (p,) or (N, p) [m]."""
         return target - x
 
 
@@ -117,26 +110,23 @@ class PoseSpace:
     state_dim = 7
     needs_rotation = True
 
-    def reader(self, xpos: np.ndarray, xmat: np.ndarray, base: np.ndarray
-               ) -> Callable[[], np.ndarray]:
-        """A function giving x = [position − base (3); quaternion (4), w >= 0] from the site's
-        world position (3,) and rotation matrix (9,), views of MjData read at each call (the base
-        frame's axes are the world's)."""
-        def read() -> np.ndarray:
-            x = np.empty(7)
-            np.subtract(xpos, base, out=x[:3])
-            quat = x[3:]
-            mujoco.mju_mat2Quat(quat, xmat)
-            if quat[0] < 0.0:
-                np.negative(quat, out=quat)
-            return x
-
-        return read
+    def state(self, xpos: np.ndarray, xmat: np.ndarray, base: np.ndarray) -> np.ndarray:
+        """x (N, 7) = [position − base (3); quaternion (4), w >= 0] of N arms from their sites'
+        world positions (N, 3) and rotation matrices (N, 9) (the base frame's axes are the
+        world's)."""
+        x = np.empty((xpos.shape[0], 7))
+        np.subtract(xpos, base, out=x[:, :3])
+        for quat, mat in zip(x[:, 3:], xmat):
+            mujoco.mju_mat2Quat(quat, mat)
+        quat = x[:, 3:]
+        np.negative(quat, out=quat, where=quat[:, :1] < 0.0)
+        return x
 
     def error(self, x: np.ndarray, target: np.ndarray) -> np.ndarray:
-        """e = [target position − position (3); e_o (3)]."""
+        """e = [target position − position (3); e_o (3)], (6,) or (N, 6)."""
         return np.concatenate(
-            [target[:3] - x[:3], orientation_error(target[3:], x[3:], self.form)]
+            [target[..., :3] - x[..., :3], orientation_error(target[..., 3:], x[..., 3:], self.form)],
+            axis=-1,
         )
 
 

@@ -25,7 +25,7 @@ from gymnasium import spaces
 from drrac_gym import validation as check
 from drrac_gym.control import LAW_NAMES, SINGULAR_BAND, TORQUE_HOLDS, ArmController, singular_values
 from drrac_gym.control.rotations import quat_to_mat
-from drrac_gym.envs.tick_loop import FAILURE_JOINT_SPEED, TickLoop
+from drrac_gym.envs.tick_loop import FAILURE_JOINT_SPEED, TickLoop, TickRecords
 from drrac_gym.errors import InvalidArgumentError
 from drrac_gym.gl import require_display
 from drrac_gym.metrics import SETTLE_TOLERANCE as SUCCESS_TOLERANCE
@@ -222,13 +222,26 @@ class ArmEnv(gym.Env):
     def step(
         self, action: Any
     ) -> tuple[np.ndarray | dict[str, np.ndarray], float, bool, bool, dict[str, Any]]:
+        clipped, previous_target = self._command(action)
+        records, failed = self.tick_loop.run(self.target[None])
+        return self._outcome(records.arm(0), bool(failed[0]), clipped, previous_target)
+
+    def _command(self, action: Any) -> tuple[bool, np.ndarray]:
+        """The first half of :meth:`step`: the checked action sets the target; returns whether the
+        action was clipped and the previous target."""
         a = check.finite_vector("action", action, self.action_space.shape[0])
         clipped = bool(np.any(np.abs(a) > 1.0))
         if clipped:
             a = np.clip(a, -1.0, 1.0)
         previous_target = self.target
         self.target = self.task.target_from_action(a, self.goal, self.target)
-        records, failed = self.tick_loop.run(self.target)
+        return clipped, previous_target
+
+    def _outcome(
+        self, records: TickRecords, failed: bool, clipped: bool, previous_target: np.ndarray
+    ) -> tuple[np.ndarray | dict[str, np.ndarray], float, bool, bool, dict[str, Any]]:
+        """The second half of :meth:`step`, once the ticks have run: observation, reward, flags
+        and info."""
         obs, info = self._observe(numerical_failure=failed)
         valid = records.valid
         n_valid = int(np.count_nonzero(valid))

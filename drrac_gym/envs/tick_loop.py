@@ -1,11 +1,14 @@
-"""The tick loop: an env step's control ticks, numerical-failure detection and rollback.
+"""The tick loop: an env step's control ticks for N arms, numerical-failure detection and rollback.
 
-Each tick the :class:`~drrac_gym.control.ArmController` commands q̈*; the loop checks that the
-tick would not end above :data:`FAILURE_JOINT_SPEED` (exactly so under the ideal computed torque),
-records the state, and integrates the tick's physics steps — in the compiled kernel
-(:mod:`drrac_gym.envs.kernel`) when it is built, else with the controller's own Python loop (the
-same MuJoCo calls in the same order, the same bits). A failed tick (SVD failure, speed, or one of
-MuJoCo's instability warnings) restores the state saved at the step's start.
+Each tick the :class:`~drrac_gym.control.BatchArmController` commands q̈* for every arm from its
+measurement buffer (one batched law); the loop checks, per arm, that the tick would not end above
+:data:`FAILURE_JOINT_SPEED` (exactly so under the ideal computed torque), records the state, and
+integrates the tick's physics steps of the arms still running (in the compiled kernel of
+:mod:`drrac_gym.control.kernel` when it is built, else in Python: the same MuJoCo calls in the same
+order, the same bits). A failed arm (SVD failure, speed, or one of MuJoCo's instability warnings)
+stops there and is restored to the state saved at the step's start; the other arms go on.
+
+A single env is a batch of one: an arm gets the same bits alone or among others.
 
 Invariant: whenever control code runs, ``mj_step1`` (positions, velocities, mass matrix, bias
 forces) is up to date for the current state, and ``mj_step2`` integrates.
@@ -18,29 +21,22 @@ from typing import NamedTuple
 import mujoco
 import numpy as np
 
-from drrac_gym.control import ArmController, torque_limits
-from drrac_gym.envs.kernel import SUBSTEPS
+from drrac_gym.control import BatchArmController, torque_limits
 
 __all__ = ["FAILURE_JOINT_SPEED", "TickLoop", "TickRecords"]
 
 #: Joint speed (rad/s) beyond which the simulation counts as numerically failed.
 FAILURE_JOINT_SPEED = 1.0e3
-#: The warnings by which MuJoCo reports an unstable simulation (non-finite or huge qpos, qvel,
-#: qacc, ctrl); any of them in a step is a numerical failure.
-INSTABILITY_WARNINGS = slice(
-    int(mujoco.mjtWarning.mjWARN_BADQPOS), int(mujoco.mjtWarning.mjWARN_BADCTRL) + 1
-)
-#: What ``mj_getState`` records at each tick: time, qpos, qvel (in that order).
-TICK_STATE = int(mujoco.mjtState.mjSTATE_TIME | mujoco.mjtState.mjSTATE_QPOS
-                 | mujoco.mjtState.mjSTATE_QVEL)
-_LIMIT = int(mujoco.mjtConstraint.mjCNSTR_LIMIT_JOINT)
+_FAILURE_SPEED2 = FAILURE_JOINT_SPEED**2
 
 
 class TickRecords(NamedTuple):
     """The state measured at each of a step's control ticks; ``ticks_per_step`` rows each (after
     a failure at tick k, rows k… are zeros and ``valid`` is False there).
 
-    Shapes: T ticks, n joints, m task rows, d driven joints, p position components.
+    Shapes below are one arm's: T ticks, n joints, m task rows, d driven joints, p position
+    components. :meth:`TickLoop.run` returns them with a leading axis of N arms; :meth:`arm`
+    picks one.
     """
 
     time: np.ndarray              # (T,) s
@@ -59,12 +55,17 @@ class TickRecords(NamedTuple):
     joint_limit: np.ndarray       # (T, n) bool: a joint-limit constraint active
     valid: np.ndarray             # (T,) bool
 
+    def arm(self, i: int) -> TickRecords:
+        """Arm i's records (views) of a batch's."""
+        return TickRecords(*(None if field is None else field[i] for field in self))
+
     def as_info(self) -> dict[str, np.ndarray]:
         """``info["ticks"]``: the contract keys (``sigma_min``, ``degenerate_speed`` derived)."""
         info = {
             "time": self.time, "ee": self.ee, "qpos": self.qpos, "qvel": self.qvel,
-            "sigma": self.sigma, "sigma_min": self.sigma[:, -1],
-            "singular_speed": self.singular_speed, "degenerate_speed": self.singular_speed[:, -1],
+            "sigma": self.sigma, "sigma_min": self.sigma[..., -1],
+            "singular_speed": self.singular_speed,
+            "degenerate_speed": self.singular_speed[..., -1],
             "v_min": self.v_min, "qacc": self.qacc, "rho": self.rho, "torque": self.torque,
             "joint_limit": self.joint_limit,
         }
@@ -76,128 +77,90 @@ class TickRecords(NamedTuple):
         return info
 
 
-def _pad(rows: np.ndarray, length: int) -> np.ndarray:
-    """``rows`` (k, ...) extended with zero rows to (length, ...)."""
-    if rows.shape[0] == length:
-        return rows
-    padded = np.zeros((length, *rows.shape[1:]), dtype=rows.dtype)
-    padded[: rows.shape[0]] = rows
-    return padded
-
-
-def _address(array: np.ndarray) -> int:
-    """The address of a float64 MjData array's first element (for the compiled kernel)."""
-    return int(array.__array_interface__["data"][0])
+def _dot(u: np.ndarray) -> np.ndarray:
+    """uᵀu per row of (N, n), each as one BLAS dot product (the bits of ``u[i] @ u[i]``)."""
+    return np.matmul(u[:, None, :], u[:, :, None])[:, 0, 0]
 
 
 class TickLoop:
-    """Runs ``ticks_per_step`` control ticks of ``controller`` on its model and data.
+    """Runs ``ticks_per_step`` control ticks of ``controller``'s N arms."""
 
-    ``python_physics=True`` forces the controller's Python physics loop (the compiled kernel's
-    reference); otherwise the kernel runs when it is built.
-    """
-
-    def __init__(self, controller: ArmController, ticks_per_step: int,
-                 python_physics: bool = False) -> None:
+    def __init__(self, controller: BatchArmController, ticks_per_step: int) -> None:
         self.controller = controller
-        self.model, self.data = controller.model, controller.data
         self.ticks_per_step = ticks_per_step
-        m, d = self.model, self.data
-        # On an unstable state MuJoCo would reset the data to the model's qpos0 and go on; the
-        # loop detects the warning and restores the step's start instead.
-        m.opt.disableflags |= int(mujoco.mjtDisableBit.mjDSBL_AUTORESET)
+        for m in {id(m): m for m in controller.models}.values():
+            # On an unstable state MuJoCo would reset the data to the model's qpos0 and go on;
+            # the loop detects the warning and restores the step's start instead.
+            m.opt.disableflags |= int(mujoco.mjtDisableBit.mjDSBL_AUTORESET)
+        model = controller.models[0]
         self._state_spec = int(mujoco.mjtState.mjSTATE_INTEGRATION)
-        self._saved_state = np.empty(mujoco.mj_stateSize(m, self._state_spec))
-        self._state_size = mujoco.mj_stateSize(m, TICK_STATE)
-        self._warnings = d.warning.number
-        self.torque_limits = torque_limits(m)
-        self._kernel = None if python_physics else SUBSTEPS
-        self._kernel_args = (
-            m._address, d._address, _address(d.ctrl), _address(d.qfrc_bias), m.nv,
-            controller.substeps, controller.torque_hold == "physics",
-        )
+        self._saved = np.empty((controller.n_arms, mujoco.mj_stateSize(model, self._state_spec)))
+        self.torque_limits = torque_limits(model)
 
-    def instability_count(self) -> int:
-        """How often MuJoCo has warned of an unstable simulation."""
-        return sum(self._warnings[INSTABILITY_WARNINGS].tolist())
-
-    def physics(self, qdd: np.ndarray) -> np.ndarray:
-        """One tick's physics steps under the computed torque for ``qdd`` (nv,); returns the first
-        step's τ (nv,) [N m]."""
-        if self._kernel is None:
-            return self.controller.integrate(qdd)
-        torque = np.empty(self.model.nv)
-        self._kernel(*self._kernel_args, qdd, torque)
-        return torque
-
-    def run(self, target: np.ndarray) -> tuple[TickRecords, bool]:
-        """The step's ticks towards ``target``; returns the records and whether it failed (then
-        the state is back at the step's start, with ``ctrl`` zero)."""
-        m, d, T, ctl = self.model, self.data, self.ticks_per_step, self.controller
-        qvel, dt = d.qvel, ctl.control_period
-        states = np.empty((T, self._state_size))
-        outputs, torques = [], []
-        limit_flags = np.zeros((T, m.nv), dtype=bool)
-        jnt_dof = m.jnt_dofadr
-        mujoco.mj_getState(m, d, self._saved_state, self._state_spec)
-        bad0 = self.instability_count()
-        failed = False
-        k = 0
-        for k in range(T):
-            try:
-                out = ctl.command(target)
-            except np.linalg.LinAlgError:
-                failed = True
-                break
-            qd_end = qvel + dt * out.qdd
-            if not qd_end @ qd_end < FAILURE_JOINT_SPEED**2:
-                failed = True
-                break
-            mujoco.mj_getState(m, d, states[k], TICK_STATE)
-            if d.nefc:
-                rows = d.efc_type[: d.nefc] == _LIMIT
-                if rows.any():
-                    limit_flags[k, jnt_dof[d.efc_id[: d.nefc][rows]]] = True
-            outputs.append(out)
-            torques.append(self.physics(out.qdd))
-            if not qvel @ qvel < FAILURE_JOINT_SPEED**2 or self.instability_count() != bad0:
-                failed = True
-                break
-        else:
-            k = T
-        if failed:
-            mujoco.mj_setState(m, d, self._saved_state, self._state_spec)
-            d.ctrl[:] = 0.0
-            mujoco.mj_forward(m, d)
-        return self._records(k, states, outputs, torques, limit_flags), failed
-
-    def _records(self, k: int, states: np.ndarray, outputs: list, torques: list,
-                 limit_flags: np.ndarray) -> TickRecords:
-        """The first ``k`` ticks' records, stacked once, padded to ``ticks_per_step`` rows."""
-        ctl, T, nq, n = self.controller, self.ticks_per_step, self.model.nq, self.model.nv
+    def run(self, targets: np.ndarray, arms: np.ndarray | None = None
+            ) -> tuple[TickRecords, np.ndarray]:
+        """The step's ticks of the ``arms`` (N,) bool (default all) towards ``targets``
+        (N, state_dim); returns the records (N, T, ...) and which arms failed (N,) bool (those
+        are back at the step's start, with ``ctrl`` zero; arms not run have invalid rows)."""
+        ctl, T = self.controller, self.ticks_per_step
+        N, nq, nv = ctl.n_arms, ctl.qpos.shape[1], ctl.qvel.shape[1]
         ts = ctl.task_space
-        p, mdim, nd = ts.position_dim, ts.dim, ctl.driven.size
-        state, outputs, torques = states[:k], outputs[:k], torques[:k]
-        x = np.array([o.x for o in outputs]).reshape(k, ts.state_dim)
-        sigma = np.array([o.law.sigma for o in outputs]).reshape(k, mdim)
-        vt = np.array([o.law.Vt for o in outputs]).reshape(k, nd, nd)
-        qvel = state[:, 1 + nq:]
+        mdim, nd, dt = ts.dim, ctl.driven.size, ctl.control_period
+        running = np.ones(N, dtype=bool) if arms is None else np.array(arms, dtype=bool)
+        ctl.gather()
+        for i in np.flatnonzero(running).tolist():
+            mujoco.mj_getState(ctl.models[i], ctl.datas[i], self._saved[i], self._state_spec)
+        bad0 = ctl.unstable.copy()
+        time, x = np.zeros((N, T)), np.zeros((N, T, ts.state_dim))
+        qpos, qvel, qacc = np.zeros((N, T, nq)), np.zeros((N, T, nv)), np.zeros((N, T, nv))
+        sigma, vt, rho = np.zeros((N, T, mdim)), np.zeros((N, T, nd, nd)), np.zeros((N, T))
+        torque, limit = np.zeros((N, T, nv)), np.zeros((N, T, nv), dtype=bool)
+        valid = np.zeros((N, T), dtype=bool)
+        failed = np.zeros(N, dtype=bool)
+        for k in range(T):
+            out = ctl.command_batch(targets)
+            qd_end = ctl.qvel + dt * out.qdd
+            ok = ~out.law.failed & (_dot(qd_end) < _FAILURE_SPEED2)
+            failed |= running & ~ok
+            running &= ok
+            if not running.any():
+                break
+            time[:, k], x[:, k], qpos[:, k], qvel[:, k] = ctl.time, out.x, ctl.qpos, ctl.qvel
+            sigma[:, k], vt[:, k], rho[:, k] = out.law.sigma, out.law.Vt, out.law.rho
+            qacc[:, k], limit[:, k] = out.qdd, ctl.limit
+            torque[:, k] = ctl.physics(out.qdd, running)
+            ok = (_dot(ctl.qvel) < _FAILURE_SPEED2) & (ctl.unstable == bad0)
+            failed |= running & ~ok
+            running &= ok
+            valid[:, k] = running
+        if failed.any():
+            for i in np.flatnonzero(failed).tolist():
+                m, d = ctl.models[i], ctl.datas[i]
+                mujoco.mj_setState(m, d, self._saved[i], self._state_spec)
+                d.ctrl[:] = 0.0
+                mujoco.mj_forward(m, d)
+            ctl.gather()
+        return self._records(valid, time, x, qpos, qvel, sigma, vt, qacc, rho, torque, limit), failed
+
+    def _records(self, valid, time, x, qpos, qvel, sigma, vt, qacc, rho, torque, limit
+                 ) -> TickRecords:
+        """The records with invalid rows zeroed, the singular speeds and the saturation."""
+        ctl = self.controller
+        ts = ctl.task_space
+        p, mdim = ts.position_dim, ts.dim
+        if not valid.all():
+            invalid = ~valid
+            for array in (time, x, qpos, qvel, sigma, vt, qacc, rho, torque, limit):
+                array[invalid] = 0
         driven = ctl._driven_ix
-        speeds = np.abs(np.matmul(vt[:, :mdim], qvel[:, driven, None])[:, :, 0])
-        pad = (lambda a: _pad(a, T)) if k < T else (lambda a: a)
-        torque = np.array(torques).reshape(k, n)
+        speeds = np.abs(np.matmul(vt[..., :mdim, :], qvel[..., driven, None])[..., 0])
         saturated = None
         if self.torque_limits is not None:  # MuJoCo applies ctrl clamped to ctrlrange
             saturated = np.abs(torque) > self.torque_limits
             torque = np.clip(torque, -self.torque_limits, self.torque_limits)
         return TickRecords(
-            time=pad(state[:, 0]), ee=pad(x[:, :p]),
-            ee_quat=pad(x[:, p:]) if ts.state_dim > p else None,
-            qpos=pad(state[:, 1: 1 + nq]), qvel=pad(qvel), sigma=pad(sigma),
-            singular_speed=pad(speeds), v_min=pad(vt[:, mdim - 1]),
-            qacc=pad(np.array([o.qdd for o in outputs]).reshape(k, n)),
-            rho=pad(np.array([o.law.rho for o in outputs], dtype=float)),
-            torque=pad(torque), saturated=None if saturated is None else pad(saturated),
-            joint_limit=pad(limit_flags[:k]),
-            valid=pad(np.ones(k, dtype=bool)),
+            time=time, ee=x[..., :p], ee_quat=x[..., p:] if ts.state_dim > p else None,
+            qpos=qpos, qvel=qvel, sigma=sigma, singular_speed=speeds, v_min=vt[..., mdim - 1, :],
+            qacc=qacc, rho=rho, torque=torque, saturated=saturated, joint_limit=limit,
+            valid=valid,
         )
