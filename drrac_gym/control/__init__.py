@@ -1,7 +1,11 @@
-"""Pure-NumPy control layer: damping schedules, resolved-acceleration laws, Cartesian command.
+"""The control layer: damping schedules, resolved-acceleration laws, Cartesian command, and the
+controller units that run them on MuJoCo arms.
 
-No MuJoCo or Gymnasium here: every function maps arrays to arrays and is tested against the
-equations of the DRRAC paper (see ``paper/MATH.md``).
+The laws, damping schedules and command (``laws``, ``controller``, ``damping``, ``command``,
+``rotations``) are pure NumPy, map arrays to arrays and are tested against the equations of the
+DRRAC paper (see ``paper/MATH.md``). The units ``arm_batch`` / ``arm_controller`` (N arms / one
+arm), ``task_space`` and the compiled tick ``kernel`` add MuJoCo's Jacobians, mass matrix and
+integrator. Nothing here imports Gymnasium.
 """
 
 from .arm_batch import BatchArmController, BatchOutput, available_cores

@@ -162,11 +162,13 @@ class BatchArmController:
             check_joint_motors(m)
             if (m.nq, m.nv) != (model.nq, model.nv):
                 raise InvalidArgumentError("every arm of a batch needs the same nq and nv")
-        self.settings = dict(
-            task_space=task_space, law=law, damping=damping, kp=kp, kd=kd, max_speed=max_speed,
-            control_period=control_period, driven_joints=driven_joints, hold_kp=hold_kp,
-            hold_kd=hold_kd, base_position=base_position, torque_hold=torque_hold,
-        )
+        #: The keyword arguments (as given) that make another controller of the same kind.
+        self.settings = {
+            "task_space": task_space, "law": law, "damping": damping, "kp": kp, "kd": kd,
+            "max_speed": max_speed, "control_period": control_period,
+            "driven_joints": driven_joints, "hold_kp": hold_kp, "hold_kd": hold_kd,
+            "base_position": base_position, "torque_hold": torque_hold,
+        }
         self.task_space = PositionSpace() if task_space is None else task_space
         m = self.task_space.dim
         self.law_name = check.choice("controller", law, LAW_NAMES)

@@ -137,7 +137,7 @@ def _same_vector_info(single, batched, k, where):
 #: memory addresses of the env's own model and data (the compiled physics loop's arguments), and
 #: the MJCF robot's kinematics scratch model and data (overwritten by every FK it computes) and
 #: its sampled workspace's search tree (an index of the samples, which are compared).
-SCRATCH = {"_saved_state", "_kernel_args", "_scratch", "_tree"}
+SCRATCH = {"_saved", "_addresses", "_torque", "_scratch", "_tree"}
 
 
 def snapshot(env):
@@ -152,24 +152,29 @@ def _attributes(obj, model):
     for name, value in vars(obj).items():
         if name in SCRATCH or isinstance(value, (types.FunctionType, types.MethodType)):
             continue  # (functions bound at construction are code, not state)
-        if isinstance(value, mujoco.MjData):
-            spec = int(mujoco.mjtState.mjSTATE_INTEGRATION)
-            state = np.empty(mujoco.mj_stateSize(model, spec))
-            mujoco.mj_getState(model, value, state, spec)
-            value = (state, value.warning.number.copy(), value.qacc.copy(), value.qfrc_bias.copy())
-        elif isinstance(value, mujoco.MjModel):
-            value = (value.opt.timestep, value.opt.disableflags)
-        elif isinstance(value, np.random.Generator):
-            value = value.bit_generator.state
-        elif isinstance(value, deque):
-            value = list(value)
-        elif type(value).__module__.startswith("drrac_gym") and hasattr(value, "__dict__"):
-            value = _attributes(value, model)
-        elif not isinstance(value, (np.ndarray, dict, list, tuple, str, int, float, bool,
-                                    type(None))):
-            value = repr(value)
-        out[name] = value
+        out[name] = _value(value, model)
     return out
+
+
+def _value(value, model):
+    if isinstance(value, list) and value and isinstance(value[0], (mujoco.MjData, mujoco.MjModel)):
+        value = [_value(v, model) for v in value]
+    elif isinstance(value, mujoco.MjData):
+        spec = int(mujoco.mjtState.mjSTATE_INTEGRATION)
+        state = np.empty(mujoco.mj_stateSize(model, spec))
+        mujoco.mj_getState(model, value, state, spec)
+        value = (state, value.warning.number.copy(), value.qacc.copy(), value.qfrc_bias.copy())
+    elif isinstance(value, mujoco.MjModel):
+        value = (value.opt.timestep, value.opt.disableflags)
+    elif isinstance(value, np.random.Generator):
+        value = value.bit_generator.state
+    elif isinstance(value, deque):
+        value = list(value)
+    elif type(value).__module__.startswith("drrac_gym") and hasattr(value, "__dict__"):
+        value = _attributes(value, model)
+    elif not isinstance(value, (np.ndarray, dict, list, tuple, str, int, float, bool, type(None))):
+        value = repr(value)
+    return value
 
 
 @pytest.mark.parametrize("action_mode", ["absolute", "delta"])

@@ -23,8 +23,8 @@ from drrac_gym.control import (
     task_acceleration,
     wampler_leifer_acceleration,
 )
+from drrac_gym.control.kernel import TICK
 from drrac_gym.envs.arm_env import CONTROLLERS
-from drrac_gym.envs.kernel import SUBSTEPS
 from drrac_gym.envs.tick_loop import TickLoop
 from drrac_gym.robots.two_link import TwoLinkRobot
 
@@ -92,7 +92,7 @@ def plain_command(env, target):
     qdd = np.zeros(n)
     qdd[driven] = result.qdd
     held = [j for j in range(n) if j not in driven]
-    qdd[held] = ctl.hold_kp * (ctl.q_hold[held] - d.qpos[held]) - ctl.hold_kd * d.qvel[held]
+    qdd[held] = ctl.hold_kp * (ctl.q_hold[0, held] - d.qpos[held]) - ctl.hold_kd * d.qvel[held]
     return x, result, qdd
 
 
@@ -116,9 +116,9 @@ def test_command_agrees_with_the_plain_computation(env_id, controller):
     env.close()
 
 
-#: The controller's Python physics loop, and the tick loop's (the compiled kernel when built).
+#: The controller's Python physics loop, and the batch physics (the compiled kernel when built).
 LOOPS = ["python", pytest.param("kernel", marks=pytest.mark.skipif(
-    SUBSTEPS is None, reason="the C physics loop was not built"))]
+    TICK is None, reason="the C physics loop was not built"))]
 
 
 @pytest.mark.parametrize("loop", LOOPS)
@@ -142,7 +142,10 @@ def test_physics_agrees_with_the_plain_computed_torque_loop(env_id, torque_hold,
                 first = d.ctrl.copy() if first is None else first
             mujoco.mj_step2(m, d)
             mujoco.mj_step1(m, d)
-        torque = (env.controller.integrate if loop == "python" else env.tick_loop.physics)(qdd)
+        if loop == "python":
+            torque = env.controller.integrate(qdd)
+        else:
+            torque = env.controller.physics(qdd[None], np.ones(1, dtype=bool))[0]
         np.testing.assert_allclose(torque, first, rtol=0, atol=1e-10 * np.abs(first).max())
         np.testing.assert_allclose(env.data.qpos, d.qpos, rtol=0, atol=1e-12)
         np.testing.assert_allclose(env.data.qvel, d.qvel, rtol=0, atol=1e-10)
@@ -150,12 +153,15 @@ def test_physics_agrees_with_the_plain_computed_torque_loop(env_id, torque_hold,
     env.close()
 
 
-@pytest.mark.skipif(SUBSTEPS is None, reason="the C physics loop was not built")
+@pytest.mark.skipif(TICK is None, reason="the C physics loop was not built")
 @pytest.mark.parametrize("torque_hold", ["physics", "control"])
 @pytest.mark.parametrize("env_id", ENV_IDS)
 def test_compiled_physics_loop_is_the_python_loop_bit_for_bit(env_id, torque_hold):
     compiled, python = (gym.make(env_id, torque_hold=torque_hold).unwrapped for _ in range(2))
-    python.tick_loop = TickLoop(python.controller, python.ticks_per_step, python_physics=True)
+    ctl = python.controller
+    python.controller = ArmController(python.model, python.data, ctl.site, python_physics=True,
+                                      **ctl.settings)
+    python.tick_loop = TickLoop(python.controller, python.ticks_per_step)
     actions = np.random.default_rng(4).uniform(-1.0, 1.0, (30, *compiled.action_space.shape))
     for env in (compiled, python):
         env.reset(seed=6)

@@ -14,11 +14,9 @@ BOX = (np.array([-1.0, -2.0, 0.0]), np.array([1.0, 2.0, 1.0]))
 def test_position_space_selects_its_axes(axes, rows):
     space = PositionSpace(axes)
     assert space.rows == rows and space.dim == len(rows)
-    xpos, base = np.array([1.0, 2.0, 3.0]), np.array([0.5, 0.0, 1.0])
-    read = space.reader(xpos, np.eye(3).ravel(), base)
-    np.testing.assert_array_equal(read(), (xpos - base)[list(rows)])
-    xpos[:] = [4.0, 5.0, 6.0]  # the reader reads the bound array at each call
-    np.testing.assert_array_equal(read(), (xpos - base)[list(rows)])
+    xpos, base = np.array([[1.0, 2.0, 3.0], [4.0, 5.0, 6.0]]), np.array([0.5, 0.0, 1.0])
+    state = space.state(xpos, np.tile(np.eye(3).ravel(), (2, 1)), base)
+    np.testing.assert_array_equal(state, (xpos - base)[:, list(rows)])
 
 
 @pytest.mark.parametrize("axes", ["", "xw", "yx", "xx", 3])
