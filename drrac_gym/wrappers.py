@@ -20,7 +20,7 @@ import numpy as np
 
 from drrac_gym.metrics import concatenate_ticks, episode_metrics
 
-__all__ = ["METRIC_THRESHOLDS", "EpisodeMetrics"]
+__all__ = ["METRIC_THRESHOLDS", "EpisodeMetrics", "EpisodeRecorder"]
 
 #: The thresholds of :func:`~drrac_gym.metrics.episode_metrics` that ``EpisodeMetrics`` takes.
 METRIC_THRESHOLDS = ("sigma_singular", "fluctuation_delta", "settle_tolerance")
@@ -50,25 +50,20 @@ def _driven_joints(base: Any) -> tuple[int, ...] | None:
     return None
 
 
-class EpisodeMetrics(gym.Wrapper):
-    """Adds ``info["episode_metrics"]`` on the step that ends an episode (see module docstring).
+class EpisodeRecorder:
+    """An episode's ticks and its metrics: what :class:`EpisodeMetrics` (and the batched vector
+    env, for each sub-env) keeps.
 
     Args:
-        env: an env whose ``step`` info has ``ticks``, ``goal``, ``ee``, ``optimal_distance`` and
-            ``numerical_failure`` (every drrac_gym env), and whose unwrapped env has
-            ``control_period`` and ``position_dim`` (and, if it has them, ``driven_joints`` or
-            ``controller.driven``: the driven joints of ``self_motion``).
+        base: the unwrapped env, with ``control_period`` and ``position_dim`` (and, if it has
+            them, ``driven_joints`` or ``controller.driven``: the driven joints of
+            ``self_motion``; ``model``: its joint limits).
         **metric_kwargs: thresholds passed on to :func:`episode_metrics`
-            (:data:`METRIC_THRESHOLDS`: ``sigma_singular``, ``fluctuation_delta``, ...), checked
-            here: an unknown name raises ``TypeError``, a bad value ``ValueError``.
-            ``sigma_singular`` defaults to the env's ``singular_band``.
-
-    The accumulated trace of the episode so far is available as :attr:`trace` (concatenated).
+            (:data:`METRIC_THRESHOLDS`), checked here: an unknown name raises ``TypeError``, a bad
+            value ``ValueError``. ``sigma_singular`` defaults to the env's ``singular_band``.
     """
 
-    def __init__(self, env: gym.Env, **metric_kwargs: Any) -> None:
-        super().__init__(env)
-        base = env.unwrapped
+    def __init__(self, base: Any, **metric_kwargs: Any) -> None:
         self._control_period = float(base.control_period)
         self._position_dim = int(base.position_dim)
         self._joint_range = _joint_range(getattr(base, "model", None))
@@ -84,24 +79,19 @@ class EpisodeMetrics(gym.Wrapper):
         episode_metrics({}, np.zeros(self._position_dim), 0.0,
                         control_period=self._control_period, **self._metric_kwargs)
         self._ticks: list[dict[str, np.ndarray]] = []
-        self._info0: dict[str, Any] = {}
 
     @property
     def trace(self) -> dict[str, np.ndarray]:
+        """The episode's ticks so far, concatenated."""
         return concatenate_ticks(self._ticks)
 
-    def reset(self, **kwargs: Any) -> tuple[Any, dict[str, Any]]:
-        obs, info = self.env.reset(**kwargs)
+    def start(self) -> None:
+        """Forget the ticks: a new episode begins."""
         self._ticks = []
-        self._info0 = info
-        return obs, info
 
-    def step(self, action: Any) -> tuple[Any, float, bool, bool, dict[str, Any]]:
-        obs, reward, terminated, truncated, info = self.env.step(action)
-        self._ticks.append(info["ticks"])
-        if terminated or truncated:
-            info["episode_metrics"] = self.compute(info)
-        return obs, reward, terminated, truncated, info
+    def add(self, ticks: dict[str, np.ndarray]) -> None:
+        """One step's ``info["ticks"]``."""
+        self._ticks.append(ticks)
 
     def compute(self, info: dict[str, Any]) -> dict[str, Any]:
         """Metrics of the episode so far, with ``info`` as the last step's info."""
@@ -123,3 +113,43 @@ class EpisodeMetrics(gym.Wrapper):
             **kwargs,
             **self._metric_kwargs,
         )
+
+
+class EpisodeMetrics(gym.Wrapper):
+    """Adds ``info["episode_metrics"]`` on the step that ends an episode (see module docstring).
+
+    Args:
+        env: an env whose ``step`` info has ``ticks``, ``goal``, ``ee``, ``optimal_distance`` and
+            ``numerical_failure`` (every drrac_gym env); its unwrapped env is
+            :class:`EpisodeRecorder`'s ``base``.
+        **metric_kwargs: thresholds passed on to :func:`episode_metrics`
+            (:data:`METRIC_THRESHOLDS`: ``sigma_singular``, ``fluctuation_delta``, ...), checked
+            here: an unknown name raises ``TypeError``, a bad value ``ValueError``.
+            ``sigma_singular`` defaults to the env's ``singular_band``.
+
+    The accumulated trace of the episode so far is available as :attr:`trace` (concatenated).
+    """
+
+    def __init__(self, env: gym.Env, **metric_kwargs: Any) -> None:
+        super().__init__(env)
+        self.recorder = EpisodeRecorder(env.unwrapped, **metric_kwargs)
+
+    @property
+    def trace(self) -> dict[str, np.ndarray]:
+        return self.recorder.trace
+
+    def reset(self, **kwargs: Any) -> tuple[Any, dict[str, Any]]:
+        obs, info = self.env.reset(**kwargs)
+        self.recorder.start()
+        return obs, info
+
+    def step(self, action: Any) -> tuple[Any, float, bool, bool, dict[str, Any]]:
+        obs, reward, terminated, truncated, info = self.env.step(action)
+        self.recorder.add(info["ticks"])
+        if terminated or truncated:
+            info["episode_metrics"] = self.recorder.compute(info)
+        return obs, reward, terminated, truncated, info
+
+    def compute(self, info: dict[str, Any]) -> dict[str, Any]:
+        """Metrics of the episode so far, with ``info`` as the last step's info."""
+        return self.recorder.compute(info)

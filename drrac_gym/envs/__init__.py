@@ -18,6 +18,12 @@ ENV_SPECS: dict[str, tuple[str, int]] = {
 }
 
 
+def vector_entry_point(entry_point: str) -> str:
+    """The batched vector env (:mod:`drrac_gym.vector.envs`) of an env class's entry point."""
+    name = entry_point.rsplit(":", 1)[1].removesuffix("Env")
+    return f"drrac_gym.vector.envs:{name}VectorEnv"
+
+
 def register_envs() -> None:
     """Register every env id of :data:`ENV_SPECS` (idempotent).
 
@@ -29,4 +35,5 @@ def register_envs() -> None:
     )
     for env_id, (entry_point, max_steps) in ENV_SPECS.items():
         if env_id not in registry:
-            register(id=env_id, entry_point=entry_point, max_episode_steps=max_steps)
+            register(id=env_id, entry_point=entry_point, max_episode_steps=max_steps,
+                     vector_entry_point=vector_entry_point(entry_point))
