@@ -112,6 +112,9 @@ def available_cores() -> int:
 class BatchArmController:
     """Resolved-acceleration controller of one site on N copies of an arm.
 
+    The measurement buffer (``jj``, ``xpos``, ``xmat``, ``time``, ``qpos``, ``qvel``, ``limit``,
+    ``unstable``) and the hold targets ``q_hold`` are (N, ...) arrays, row i for arm i.
+
     Args:
         models, datas: N arms (hinge or slide joints, one gear-1 motor each, in joint order; the
             same nq, nv and site). They may share one model.
@@ -132,6 +135,10 @@ class BatchArmController:
         python_physics: run physics and measurement in Python even where the kernel is built
             (the kernel's reference).
     """
+
+    #: The (N, ...) arrays with one row per arm.
+    ARM_BUFFERS = ("jj", "xpos", "xmat", "time", "qpos", "qvel", "limit", "unstable", "q_hold",
+                   "_torque")
 
     def __init__(
         self,

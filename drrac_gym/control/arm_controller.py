@@ -61,15 +61,35 @@ class ArmController(BatchArmController):
         super().__init__([model], [data], site, **kwargs)
         self.model, self.data = model, data
 
+    @classmethod
+    def row_of(cls, batch: BatchArmController, i: int) -> ArmController:
+        """Arm ``i`` of ``batch`` as a controller of its own whose buffers (measurement, hold
+        targets) are that arm's rows of the batch's: what one measures the other reads."""
+        one = object.__new__(cls)
+        one.__dict__.update(batch.__dict__)
+        rows = slice(i, i + 1)
+        for name in BatchArmController.ARM_BUFFERS:
+            setattr(one, name, getattr(batch, name)[rows])
+        one.models, one.datas = batch.models[rows], batch.datas[rows]
+        one.model, one.data = batch.models[i], batch.datas[i]
+        one.n_arms, one.num_threads = 1, 1
+        one._addresses = tuple(a[rows] for a in batch._addresses)
+        one._idle = batch._idle[rows]
+        one._jac_task = None if batch._jac_task is None else batch._jac_task[rows]
+        return one
+
     def hold(self, q: np.ndarray) -> None:
         """Set the held joints' targets (all nv entries are stored; the driven ones unused)."""
         self.q_hold[0] = q
 
-    def measure(self) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
+    def measure(self, gather: bool = True
+                ) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
         """x (state_dim,), the task Jacobian over the driven joints (m, n_driven), ẋ = J q̇ (m,)
-        and J̇q̇ (m,), from the up-to-date data. The Jacobian is a view of a buffer that the next
+        and J̇q̇ (m,), from the up-to-date data (``gather=False``: from the measurement buffer,
+        which :meth:`physics` leaves current). The Jacobian is a view of a buffer that the next
         call overwrites."""
-        self._gather_arm(0)
+        if gather:
+            self._gather_arm(0)
         x = self.task_space.state(self.xpos, self.xmat, self.base)[0]
         v = self.jj[0] @ self.qvel[0]
         jac = self._jac_task[0] if self._jac_task is not None else (

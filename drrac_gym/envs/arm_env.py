@@ -399,7 +399,7 @@ class ArmEnv(gym.Env):
         self, numerical_failure: bool
     ) -> tuple[np.ndarray | dict[str, np.ndarray], dict[str, Any]]:
         d = self.data
-        x, jac, _, _ = self.controller.measure()
+        x, jac, _, _ = self.controller.measure(gather=False)
         sigma = singular_values(jac)
         p = self.position_dim
         ee = x[:p]

@@ -11,7 +11,7 @@ Sub-env i gives exactly (bit for bit) what the single env gives with the same se
 
 Semantics are those of Gymnasium 1.x's ``SyncVectorEnv``: ``reset(seed=s)`` seeds sub-env i with
 s + i (or takes a list of seeds), the registered ``max_episode_steps`` truncates, autoreset is
-next-step by default (``autoreset_mode`` also takes ``"same_step"``, with ``final_obs`` /
+next-step by default (``autoreset_mode`` also takes ``AutoresetMode.SAME_STEP``, with ``final_obs`` /
 ``final_info``), and infos are in the vector-info form (``infos[key]`` per sub-env with its mask
 ``infos["_" + key]``). Differences, both to save the copies that training never reads:
 
@@ -33,10 +33,11 @@ from gymnasium.vector import AutoresetMode, VectorEnv
 from gymnasium.vector.utils import batch_space, concatenate, create_empty_array
 
 from drrac_gym import validation as check
-from drrac_gym.control import BatchArmController, available_cores
+from drrac_gym.control import ArmController, BatchArmController, available_cores
 from drrac_gym.envs.arm_env import ArmEnv
 from drrac_gym.envs.tick_loop import TickLoop
 from drrac_gym.errors import InvalidArgumentError
+from drrac_gym.vector.infos import stack_infos
 from drrac_gym.wrappers import EpisodeRecorder
 
 __all__ = ["AUTORESET_MODES", "ArmVectorEnv"]
@@ -55,7 +56,8 @@ class ArmVectorEnv(VectorEnv):
         num_threads: threads of the compiled kernel over the arms; default the cores available.
         record_ticks: put each step's ``info["ticks"]`` in the infos (default False).
         metrics: report ``info["episode_metrics"]`` at each episode's end (default True).
-        autoreset_mode: ``"next_step"`` (default) or ``"same_step"``.
+        autoreset_mode: ``AutoresetMode.NEXT_STEP`` (default) or ``AutoresetMode.SAME_STEP`` (or
+            their values, ``"NextStep"``, ``"SameStep"``).
         **env_kwargs: the single env's keyword arguments (all but ``render_mode``, which the batch
             does not render: use ``vectorization_mode="sync"`` to render).
     """
@@ -101,6 +103,8 @@ class ArmVectorEnv(VectorEnv):
             num_threads=threads, **ctl.settings,
         )
         self.tick_loop = TickLoop(self.controller, first.ticks_per_step)
+        for i, env in enumerate(self.envs):  # each sub-env measures and holds in the batch's rows
+            env.controller = ArmController.row_of(self.controller, i)
         self.single_observation_space = first.observation_space
         self.single_action_space = first.action_space
         self.observation_space = batch_space(self.single_observation_space, self.num_envs)
@@ -138,11 +142,11 @@ class ArmVectorEnv(VectorEnv):
                 f"options['reset_mask'] must be a bool array of shape ({self.num_envs},) with a "
                 f"True value, got {mask!r}"
             )
-        infos: dict[str, Any] = {}
+        infos: list[dict[str, Any] | None] = [None] * self.num_envs
         for i in np.flatnonzero(mask).tolist():
-            infos = self._add_info(infos, self._reset_one(i, seeds[i], options or None), i)
+            infos[i] = self._reset_one(i, seeds[i], options or None)
         self._terminations[mask] = self._truncations[mask] = self._autoreset[mask] = False
-        return self._batch_obs(), infos
+        return self._batch_obs(), stack_infos(infos)
 
     def step(self, actions: Any) -> tuple[Any, np.ndarray, np.ndarray, np.ndarray, dict[str, Any]]:
         actions = np.asarray(actions)
@@ -156,7 +160,7 @@ class ArmVectorEnv(VectorEnv):
             commands[i] = self.envs[i]._command(actions[i])
         targets = np.stack([env.target for env in self.envs])
         records, failed = self.tick_loop.run(targets, running)
-        infos: dict[str, Any] = {}
+        infos: list[dict[str, Any] | None] = [None] * self.num_envs
         for i, env in enumerate(self.envs):
             if not running[i]:  # next-step autoreset: this step only resets the sub-env
                 info = self._reset_one(i, None, None)
@@ -173,13 +177,12 @@ class ArmVectorEnv(VectorEnv):
                     reward, terminated, truncated)
                 info = self._finish_info(i, info, terminated or truncated)
                 if self.autoreset_mode == AutoresetMode.SAME_STEP and (terminated or truncated):
-                    infos = self._add_info(infos, {"final_obs": obs, "final_info": info}, i)
-                    info = self._reset_one(i, None, None)
-            infos = self._add_info(infos, info, i)
+                    info = {"final_obs": obs, "final_info": info, **self._reset_one(i, None, None)}
+            infos[i] = info
         if self.autoreset_mode == AutoresetMode.NEXT_STEP:
             self._autoreset = self._terminations | self._truncations
         return (self._batch_obs(), self._rewards.copy(), self._terminations.copy(),
-                self._truncations.copy(), infos)
+                self._truncations.copy(), stack_infos(infos))
 
     def close_extras(self, **kwargs: Any) -> None:
         for env in self.envs:
@@ -202,7 +205,6 @@ class ArmVectorEnv(VectorEnv):
                    ) -> dict[str, Any]:
         env = self.envs[i]
         self._obs[i], info = env.reset(seed=seed, options=options)
-        self.controller.q_hold[i] = env.controller.q_hold[0]
         self._elapsed[i] = 0
         if self._recorders is not None:
             self._recorders[i].start()
