@@ -20,7 +20,8 @@ next-step by default (``autoreset_mode`` also takes ``AutoresetMode.SAME_STEP``,
   :class:`~drrac_gym.wrappers.EpisodeMetrics` wrapper gives it) is computed in-process from the
   ticks and reported on the step that ends each sub-env's episode (``metrics=False`` turns it off).
 
-A sub-env whose step fails numerically is rolled back and reported (``numerical_failure``) like the
+A pickle holds the constructor call (Gymnasium's ``EzPickle``, as the single envs): unpickling makes a
+fresh env. A sub-env whose step fails numerically is rolled back and reported (``numerical_failure``) like the
 single env; the other arms are not touched.
 """
 
@@ -29,6 +30,7 @@ from __future__ import annotations
 from typing import Any, ClassVar
 
 import numpy as np
+from gymnasium.utils import EzPickle
 from gymnasium.vector import AutoresetMode, VectorEnv
 from gymnasium.vector.utils import batch_space, concatenate, create_empty_array
 
@@ -46,7 +48,7 @@ __all__ = ["AUTORESET_MODES", "ArmVectorEnv"]
 AUTORESET_MODES = (AutoresetMode.NEXT_STEP, AutoresetMode.SAME_STEP)
 
 
-class ArmVectorEnv(VectorEnv):
+class ArmVectorEnv(VectorEnv, EzPickle):
     """N copies of :attr:`env_class` stepped as one batch (see the module docstring).
 
     Args:
@@ -76,6 +78,9 @@ class ArmVectorEnv(VectorEnv):
         autoreset_mode: str | AutoresetMode = AutoresetMode.NEXT_STEP,
         **env_kwargs: Any,
     ) -> None:
+        EzPickle.__init__(self, num_envs, max_episode_steps=max_episode_steps,
+                          num_threads=num_threads, record_ticks=record_ticks, metrics=metrics,
+                          autoreset_mode=autoreset_mode, **env_kwargs)
         self.num_envs = check.positive_int("num_envs", num_envs)
         self.max_episode_steps = (None if max_episode_steps is None
                                   else check.positive_int("max_episode_steps", max_episode_steps))
