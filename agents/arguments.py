@@ -26,7 +26,8 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
                         help="env kwargs: one JSON object, or K=V pairs (Python literals)")
     parser.add_argument("--seed", type=int, default=0, help="training seed")
     parser.add_argument("--n-envs", type=int, default=None,
-                        help="parallel envs (SubprocVecEnv when > 1; default: the yml's n_envs)")
+                        help="envs stepped together (the batched vector env when > 1; default: the "
+                        "yml's n_envs)")
     parser.add_argument("--timesteps", type=lambda v: int(float(v)), default=None,
                         help="total timesteps (default: the yml's n_timesteps)")
     parser.add_argument("--conf-file", default=None,

@@ -285,8 +285,7 @@ def train(args: argparse.Namespace) -> dict[str, Any]:
     import stable_baselines3 as sb3
     import torch
     from stable_baselines3.common.callbacks import CallbackList, CheckpointCallback
-    from stable_baselines3.common.env_util import make_vec_env
-    from stable_baselines3.common.vec_env import DummyVecEnv, SubprocVecEnv, VecNormalize
+    from stable_baselines3.common.vec_env import VecNormalize
 
     import drrac_gym
     from drrac_gym.evaluation import parse_env_kwargs
@@ -316,9 +315,7 @@ def train(args: argparse.Namespace) -> dict[str, Any]:
     git = _git_commit()  # at the start: the code this run executes
     torch.set_num_threads(args.threads)
     os.makedirs(args.out, exist_ok=True)
-    vec_env = make_vec_env(_make_env, n_envs=n_envs, seed=args.seed, env_kwargs={"env_id": args.env, **env_kwargs},
-                           vec_env_cls=SubprocVecEnv if n_envs > 1 else DummyVecEnv,
-                           vec_env_kwargs={"start_method": "spawn"} if n_envs > 1 else None)
+    vec_env = _training_envs(args.env, env_kwargs, n_envs, args.seed)
     normalize = _expression("normalize", params.get("normalize", False))
     if normalize:
         vec_env = VecNormalize(vec_env, **(normalize if isinstance(normalize, dict) else {}),
@@ -406,8 +403,27 @@ def _check_demo_args(args: argparse.Namespace, algo: str, n_envs: int) -> None:
         raise TrainingError(f"--demo-noise must be >= 0, got {args.demo_noise}")
 
 
+def _training_envs(env_id: str, env_kwargs: dict[str, Any], n_envs: int, seed: int) -> Any:
+    """The SB3 ``VecEnv`` of ``n_envs`` envs seeded seed + i: ``DummyVecEnv`` over one env, the
+    batched vector env (:class:`drrac_gym.vector.SB3VecEnv`, N arms in this process) for more."""
+    import gymnasium as gym
+    from stable_baselines3.common.env_util import make_vec_env
+    from stable_baselines3.common.vec_env import DummyVecEnv, VecMonitor
+
+    from drrac_gym.vector import SB3VecEnv
+
+    if n_envs == 1:
+        return make_vec_env(_make_env, n_envs=1, seed=seed, vec_env_cls=DummyVecEnv,
+                            env_kwargs={"env_id": env_id, **env_kwargs})
+    batched = gym.make_vec(env_id, num_envs=n_envs, vectorization_mode="vector_entry_point",
+                           autoreset_mode=gym.vector.AutoresetMode.SAME_STEP, **env_kwargs)
+    vec_env = VecMonitor(SB3VecEnv(batched))
+    vec_env.seed(seed)
+    return vec_env
+
+
 def _make_env(env_id: str, **kwargs: Any) -> Any:
-    """``gym.make`` after registering the envs (also in ``SubprocVecEnv`` workers)."""
+    """``gym.make`` after registering the envs."""
     import gymnasium as gym
 
     import drrac_gym  # noqa: F401

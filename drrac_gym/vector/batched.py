@@ -134,6 +134,13 @@ class ArmVectorEnv(VectorEnv, EzPickle):
 
     def reset(self, *, seed: int | list[int | None] | None = None,
               options: dict[str, Any] | None = None) -> tuple[Any, dict[str, Any]]:
+        obs, infos = self.reset_per_env(seed=seed, options=options)
+        return obs, stack_infos(infos)
+
+    def reset_per_env(self, *, seed: int | list[int | None] | None = None,
+                      options: dict[str, Any] | None = None
+                      ) -> tuple[Any, list[dict[str, Any] | None]]:
+        """:meth:`reset` with each sub-env's info as it is (None for the sub-envs not reset)."""
         seeds = self._seeds(seed)
         options = {} if options is None else dict(options)
         if not isinstance(options, dict):
@@ -151,9 +158,16 @@ class ArmVectorEnv(VectorEnv, EzPickle):
         for i in np.flatnonzero(mask).tolist():
             infos[i] = self._reset_one(i, seeds[i], options or None)
         self._terminations[mask] = self._truncations[mask] = self._autoreset[mask] = False
-        return self._batch_obs(), stack_infos(infos)
+        return self._batch_obs(), infos
 
     def step(self, actions: Any) -> tuple[Any, np.ndarray, np.ndarray, np.ndarray, dict[str, Any]]:
+        obs, rewards, terminations, truncations, infos = self.step_per_env(actions)
+        return obs, rewards, terminations, truncations, stack_infos(infos)
+
+    def step_per_env(self, actions: Any
+                     ) -> tuple[Any, np.ndarray, np.ndarray, np.ndarray, list[dict[str, Any]]]:
+        """:meth:`step` with each sub-env's info dict as it is (a list of N), not stacked
+        (what :class:`~drrac_gym.vector.SB3VecEnv` reads)."""
         actions = np.asarray(actions)
         if actions.shape != self.action_space.shape:
             raise InvalidArgumentError(
@@ -165,7 +179,7 @@ class ArmVectorEnv(VectorEnv, EzPickle):
             commands[i] = self.envs[i]._command(actions[i])
         targets = np.stack([env.target for env in self.envs])
         records, failed = self.tick_loop.run(targets, running)
-        infos: list[dict[str, Any] | None] = [None] * self.num_envs
+        infos: list[dict[str, Any]] = []
         for i, env in enumerate(self.envs):
             if not running[i]:  # next-step autoreset: this step only resets the sub-env
                 info = self._reset_one(i, None, None)
@@ -183,11 +197,11 @@ class ArmVectorEnv(VectorEnv, EzPickle):
                 info = self._finish_info(i, info, terminated or truncated)
                 if self.autoreset_mode == AutoresetMode.SAME_STEP and (terminated or truncated):
                     info = {"final_obs": obs, "final_info": info, **self._reset_one(i, None, None)}
-            infos[i] = info
+            infos.append(info)
         if self.autoreset_mode == AutoresetMode.NEXT_STEP:
             self._autoreset = self._terminations | self._truncations
         return (self._batch_obs(), self._rewards.copy(), self._terminations.copy(),
-                self._truncations.copy(), stack_infos(infos))
+                self._truncations.copy(), infos)
 
     def close_extras(self, **kwargs: Any) -> None:
         for env in self.envs:
