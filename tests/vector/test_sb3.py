@@ -9,10 +9,10 @@ import drrac_gym  # noqa: F401  (registers the envs)
 
 sb3 = pytest.importorskip("stable_baselines3")
 torch = pytest.importorskip("torch")
-from stable_baselines3.common.env_util import make_vec_env  # noqa: E402
-from stable_baselines3.common.vec_env import DummyVecEnv, VecMonitor  # noqa: E402
+from stable_baselines3.common.env_util import make_vec_env
+from stable_baselines3.common.vec_env import DummyVecEnv, VecMonitor
 
-from drrac_gym.vector import SB3VecEnv  # noqa: E402
+from drrac_gym.vector import SB3VecEnv
 
 ENV_ID = "drrac_gym/TwoLink-v1"
 
