@@ -16,11 +16,12 @@ physics steps in Python where the compiled loop is built), and Gymnasium's ``Rea
 - env steps/s and real-time factor (simulated s per wall s) of ``env.step`` alone (resets are
   not timed);
 - µs per control tick, and its split into *law* (task state, a*, the law's SVD and q̈*: the
-  controller's ``command``), *computed torque* (the physics steps' time beyond MuJoCo's own: the calls,
-  ``mj_mulM``, the bias add), *physics* (MuJoCo's own time for the tick's physics steps, from
+  controller's ``command_batch``), *computed torque* (the physics call's time beyond MuJoCo's own
+  steps: the calls, ``mj_mulM``, the bias add, the measurement for the next tick), *physics*
+  (MuJoCo's own time for the tick's physics steps, from
   ``mj_step(m, d, nstep)``, which loops in C) and *bookkeeping* (the rest: tick records,
   observation, reward, action parsing, Gymnasium's wrappers, per tick). The split comes from a
-  second, timed pass (``ArmController.command`` and ``TickLoop.physics`` wrapped), taken from its least disturbed
+  second, timed pass (``command_batch`` and ``physics`` wrapped), taken from its least disturbed
   chunk;
 - bare: a Python loop of ``mj_step`` on the same model and physics timestep with the torque held
   constant (the holding torque of the start state), in µs per simulated ms;
@@ -36,6 +37,8 @@ policy commands, in ``"absolute"`` mode, the end-effector pose of a second confi
 every law. A and B are chosen far from the singularities so that RAC (undamped, which blows up
 near them) runs the same workload without a numerical failure; the table reports the smallest
 σ_min met and the number of failures (0 expected).
+
+Tables 3 and 4, the batched vector env and PPO through it: see ``benchmarks/batched.py``.
 
 Table 2, scaling with 1 and 2 processes (throughput ratio, target >= 1.8 on 2 cores):
 ``gym.make_vec(..., vectorization_mode="async")`` and Stable-Baselines3's ``SubprocVecEnv``
@@ -60,12 +63,9 @@ import numpy as np
 from tabulate import tabulate
 
 import drrac_gym  # noqa: F401 (registers the envs)
+from drrac_gym.control import ArmController
+from drrac_gym.control.kernel import TICK
 from drrac_gym.envs.tick_loop import TickLoop
-
-try:
-    from drrac_gym.envs.kernel import SUBSTEPS
-except ImportError:  # a checkout from before the compiled loop (before/after comparisons)
-    SUBSTEPS = None
 
 CONTROLLERS = ("drrac", "darac", "rac")
 #: Env steps between switches of the commanded configuration.
@@ -172,9 +172,10 @@ class Workload:
         return wall
 
     def run_timed(self, steps: int, timers: dict[str, float]) -> float:
-        """:meth:`run`, adding the time spent in the controller's ``command`` (law) and the tick
-        loop's ``physics`` (computed torque + physics) to ``timers``."""
-        law, loop = Timer(self.base.controller, "command"), Timer(self.base.tick_loop, "physics")
+        """:meth:`run`, adding the time spent in the controller's ``command_batch`` (law) and
+        ``physics`` (computed torque + physics + measurement) to ``timers``."""
+        ctl = self.base.controller
+        law, loop = Timer(ctl, "command_batch"), Timer(ctl, "physics")
         wall = self.run(steps)
         law.remove()
         loop.remove()
@@ -193,7 +194,10 @@ def env_row(env_id: str, controller: str, reps: int, steps: int, python_loop: bo
     work = Workload(env_id, controller)
     base = work.base
     if python_loop:
-        base.tick_loop = TickLoop(base.controller, base.ticks_per_step, python_physics=True)
+        ctl = base.controller
+        base.controller = ArmController(base.model, base.data, ctl.site, python_physics=True,
+                                        **ctl.settings)
+        base.tick_loop = TickLoop(base.controller, base.ticks_per_step)
     bare = BareLoop(base.model, np.asarray(CONFIGS[env_id][0]))
     chunk = max(1, steps // CHUNKS)
     physics_steps = chunk * base.ticks_per_step * base.substeps
@@ -223,7 +227,7 @@ def env_row(env_id: str, controller: str, reps: int, steps: int, python_loop: bo
     tick_us = [1e6 / (r * base.ticks_per_step) for r in rates]
     split_cols = ([f"{statistics.median(p) * 1e6:.1f}" for p in zip(*parts)] if split
                   else ["–"] * 4)
-    loop = "Python" if base.tick_loop._kernel is None else "C"
+    loop = "Python" if base.controller._kernel is None else "C"
     return [env_id.split("/")[-1], controller, loop, fmt(rates), fmt([r * base.dt for r in rates], 1),
             fmt(tick_us, 1), *split_cols, fmt(bare_us, 2), fmt(ratios, 2), work.failures,
             f"{work.min_sigma:.3f}"]
@@ -367,7 +371,7 @@ def instruction_table(env_ids: Sequence[str], steps: int) -> list[list[str]]:
     DRRAC, with the compiled and the Python physics loop; the valgrind runs go two at a time."""
     from concurrent.futures import ThreadPoolExecutor
 
-    loops = (False, True) if SUBSTEPS is not None else (True,)
+    loops = (False, True) if TICK is not None else (True,)
     runs = [(mode, env_id, pure) for env_id in env_ids
             for mode, pure in [("none", False), ("bare", False), *(("env", p) for p in loops)]]
     with ThreadPoolExecutor(2) as pool:
@@ -395,6 +399,8 @@ def machine() -> str:
 
 
 def main(argv: Sequence[str] | None = None) -> None:
+    import batched  # tables 3 and 4 (it imports this module's workload)
+
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--reps", type=int, default=5, help="repetitions (median, spread)")
     parser.add_argument("--steps", type=int, default=300, help="env steps per repetition")
@@ -405,8 +411,10 @@ def main(argv: Sequence[str] | None = None) -> None:
     parser.add_argument("--episodes", type=int, default=40, help="evaluate: episodes per pair")
     parser.add_argument("--instructions", action="store_true",
                         help="instead: overhead ratios in instructions, under valgrind (slow)")
+    parser.add_argument("--no-batched", action="store_true", help="skip tables 3 and 4")
     parser.add_argument("--count-only", nargs=3, metavar=("MODE", "ENV", "STEPS"),
                         help=argparse.SUPPRESS)
+    batched.add_arguments(parser)
     args = parser.parse_args(argv)
     if args.count_only:
         _workload_only(args.count_only[0], args.count_only[1], int(args.count_only[2]))
@@ -422,7 +430,7 @@ def main(argv: Sequence[str] | None = None) -> None:
     rows = []
     for env_id in args.env:
         rows += [env_row(env_id, controller, args.reps, args.steps) for controller in CONTROLLERS]
-        if SUBSTEPS is not None:
+        if TICK is not None:
             rows.append(env_row(env_id, "drrac", args.reps, args.steps, python_loop=True))
     rows.append(reacher_row(args.reps, args.steps))
     print(tabulate(rows, tablefmt="github", headers=(
@@ -436,6 +444,10 @@ def main(argv: Sequence[str] | None = None) -> None:
                                      args.episodes),
                        tablefmt="github",
                        headers=("runner", "unit", "1 process", "2 processes", "ratio", "")))
+    if not args.no_batched:
+        print("\nthe batched vector env (table 3) and PPO through it (table 4):\n")
+        batched.print_tables(args.batched_env, args.sizes, args.batched_reps, args.batched_steps,
+                             None if args.no_ppo else args.scaling_env, args.ppo_timesteps)
     print(f"\nmachine at the end: {machine()}")
 
 

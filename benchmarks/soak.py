@@ -1,5 +1,9 @@
 """Soak test: many random-action steps over every env × controller × torque hold, checked.
 
+The batched vector env is soaked too: every env under ``rac`` and ``drrac`` as
+:data:`BATCH` sub-envs of ``gym.make_vec(..., vectorization_mode="vector_entry_point")``
+(``record_ticks=True``), each sub-env checked as a single env is; its steps count sub-env steps.
+
 Each case (env id, controller, ``torque_hold``) runs its share of the steps with actions drawn
 uniformly from the action box: in the default ``"absolute"`` mode the targets jump across a box
 that extends well beyond the reachable workspace, and the goals are the env's own samples (half
@@ -52,6 +56,8 @@ INSTABILITY_WARNINGS = tuple(
                      mujoco.mjtWarning.mjWARN_BADQACC, mujoco.mjtWarning.mjWARN_BADCTRL)
 )
 LOG_FILE = "MUJOCO_LOG.TXT"
+#: Sub-envs of the batched cases.
+BATCH = 3
 
 
 @dataclass
@@ -59,6 +65,7 @@ class CaseResult:
     env: str
     controller: str
     torque_hold: str
+    num_envs: int = 0  # sub-envs of a batched vector env; 0: the single env
     steps: int = 0
     episodes: int = 0
     failures: int = 0
@@ -70,8 +77,10 @@ class CaseResult:
     errors: list[str] = field(default_factory=list)
 
 
-def cases() -> list[tuple[str, str, str]]:
-    return [(e, c, h) for e in drrac_gym.ENV_SPECS for c in CONTROLLERS for h in TORQUE_HOLDS]
+def cases() -> list[tuple[str, str, str, int]]:
+    """(env id, controller, torque hold, sub-envs or 0) of every case."""
+    single = [(e, c, h, 0) for e in drrac_gym.ENV_SPECS for c in CONTROLLERS for h in TORQUE_HOLDS]
+    return single + [(e, c, "physics", BATCH) for e in drrac_gym.ENV_SPECS for c in ("rac", "drrac")]
 
 
 def rss_bytes() -> int:
@@ -120,6 +129,48 @@ def run_case(env: gym.Env, result: CaseResult, steps: int, rng: np.random.Genera
             _reset(env, result)
 
 
+def run_vector_case(venv: gym.vector.VectorEnv, result: CaseResult, steps: int,
+                    rng: np.random.Generator) -> None:
+    """:func:`run_case` for a batched vector env (already reset): about ``steps`` sub-env steps,
+    each sub-env checked as a single env is (the next-step autoreset steps are not counted)."""
+    datas = [env.data for env in venv.envs]
+    low, high = venv.action_space.low, venv.action_space.high
+    while result.steps < steps:
+        action = rng.uniform(low, high)
+        before = [_instability_count(d) for d in datas]
+        try:
+            obs, reward, terminated, truncated, info = venv.step(action)
+        except Exception:  # noqa: BLE001 (the soak counts every exception)
+            result.exceptions += 1
+            result.errors.append(traceback.format_exc(limit=3))
+            _reset(venv, result)
+            continue
+        ran = info.get("_reward_distance", np.zeros(venv.num_envs, dtype=bool))
+        result.steps += int(np.count_nonzero(ran))
+        failed = info["numerical_failure"] & ran
+        result.failures += int(np.count_nonzero(failed))
+        result.nan_obs += int(np.count_nonzero(~np.isfinite(obs).all(axis=1)))
+        result.nan_reward += int(np.count_nonzero(~np.isfinite(reward)))
+        ticks_ok = [_finite_ticks({k: v[i] for k, v in info["ticks"].items()
+                                   if isinstance(v, np.ndarray)}) for i in np.flatnonzero(ran)]
+        result.nan_info += ticks_ok.count(False) + int(np.count_nonzero(~np.isfinite(info["ee"])))
+        warned = np.array([_instability_count(d) != b for d, b in zip(datas, before)])
+        result.unreported += int(np.count_nonzero((failed & ~terminated) | (warned & ~failed & ran)))
+        result.episodes += int(np.count_nonzero(terminated | truncated))
+
+
+def _make(env_id: str, controller: str, hold: str, num_envs: int) -> Any:
+    if num_envs:
+        return gym.make_vec(env_id, num_envs=num_envs, vectorization_mode="vector_entry_point",
+                            controller=controller, torque_hold=hold, record_ticks=True,
+                            num_threads=1)
+    return gym.make(env_id, controller=controller, torque_hold=hold)
+
+
+def _run(env: Any, result: CaseResult, steps: int, rng: np.random.Generator) -> None:
+    (run_vector_case if result.num_envs else run_case)(env, result, steps, rng)
+
+
 def _reset(env: gym.Env, result: CaseResult) -> None:
     try:
         env.reset()
@@ -129,27 +180,28 @@ def _reset(env: gym.Env, result: CaseResult) -> None:
         result.errors.append(traceback.format_exc(limit=3))
 
 
-def run_worker(job: tuple[list[tuple[str, str, str, int]], int, int, bool]) -> dict[str, Any]:
-    """Run the cases ``(env, controller, torque_hold, steps)`` of one worker with ``warmup``
+def run_worker(job: tuple[list[tuple[str, str, str, int, int]], int, int, bool]
+               ) -> dict[str, Any]:
+    """Run the cases ``(env, controller, torque_hold, num_envs, steps)`` of one worker with ``warmup``
     unchecked steps each first; its RSS is read after building and warming up every env, and
     again at the end. With ``progress``, a line on stderr per finished case."""
     work, seed, warmup, progress = job
     envs, results = [], []
-    for k, (env_id, controller, hold, _) in enumerate(work):
-        env = gym.make(env_id, controller=controller, torque_hold=hold)
-        result = CaseResult(env_id, controller, hold)
+    for k, (env_id, controller, hold, num_envs, _) in enumerate(work):
+        env = _make(env_id, controller, hold, num_envs)
+        result = CaseResult(env_id, controller, hold, num_envs)
         env.reset(seed=seed + k)
-        result.episodes = 1
-        run_case(env, CaseResult(env_id, controller, hold), warmup,
-                 np.random.default_rng([seed, k, 1]))
+        result.episodes = max(num_envs, 1)
+        _run(env, CaseResult(env_id, controller, hold, num_envs), warmup,
+             np.random.default_rng([seed, k, 1]))
         env.reset(seed=seed + k)
         envs.append(env)
         results.append(result)
     gc.collect()
     rss_start = rss_bytes()
     start = time.perf_counter()
-    for k, ((_, _, _, steps), env, result) in enumerate(zip(work, envs, results)):
-        run_case(env, result, steps, np.random.default_rng([seed, k]))
+    for k, ((*_, steps), env, result) in enumerate(zip(work, envs, results)):
+        _run(env, result, steps, np.random.default_rng([seed, k]))
         if progress:
             print(f"seed {seed}: {k + 1}/{len(work)} cases ({result.env} {result.controller} "
                   f"{result.torque_hold}) after {time.perf_counter() - start:.0f} s",
@@ -183,7 +235,8 @@ def soak(total_steps: int, workers: int = 1, seed: int = 0, warmup: int = WARMUP
     seconds = time.perf_counter() - start
     order = {c: i for i, c in enumerate(all_cases)}
     results = sorted((r for o in outputs for r in o["results"]),
-                     key=lambda r: order[(r["env"], r["controller"], r["torque_hold"])])
+                     key=lambda r: order[(r["env"], r["controller"], r["torque_hold"],
+                                          r["num_envs"])])
     memory = [{"rss_start": o["rss_start"], "rss_end": o["rss_end"]} for o in outputs]
     return {"results": results, "memory": memory, "seconds": seconds,
             "log_written": not log_before and os.path.exists(LOG_FILE)}
@@ -214,8 +267,10 @@ def problems(report: dict[str, Any], check_memory: bool = True) -> list[str]:
 
 
 def format_report(report: dict[str, Any]) -> str:
-    rows = [(r["env"].removeprefix("drrac_gym/"), r["controller"], r["torque_hold"],
-             *(f"{r[k]:,}" for k in COUNTS)) for r in report["results"]]
+    rows = [(r["env"].removeprefix("drrac_gym/")
+             + (f" ×{r['num_envs']} batched" if r["num_envs"] else ""),
+             r["controller"], r["torque_hold"], *(f"{r[k]:,}" for k in COUNTS))
+            for r in report["results"]]
     rows.append(("total", "", "", *(f"{v:,}" for v in totals(report).values())))
     headers = ("env", "controller", "torque_hold", *(k.replace("_", " ") for k in COUNTS))
     mem = [(w, f"{m['rss_start'] / 2**20:.1f}", f"{m['rss_end'] / 2**20:.1f}",

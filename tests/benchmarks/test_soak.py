@@ -20,7 +20,8 @@ def test_short_soak_has_no_nan_no_exception_and_reports_every_failure(tmp_path, 
     soak = load_soak(monkeypatch)
     report = soak.soak(total_steps=2400, workers=1, seed=0, warmup=0)
     totals = soak.totals(report)
-    assert totals["steps"] == 2400
+    batched = sum(1 for case in soak.cases() if case[3])
+    assert batched and 2400 <= totals["steps"] < 2400 + soak.BATCH * batched  # whole vector steps
     assert totals["failures"] > 0  # the undamped rac blows up: the failure path is exercised
     assert soak.problems(report, check_memory=False) == []
     assert "total" in soak.format_report(report)

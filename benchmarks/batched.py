@@ -1,0 +1,179 @@
+"""The batched vector env's section of ``benchmarks/bench.py`` (also runnable alone).
+
+    python benchmarks/batched.py [--reps 3] [--steps 30] [--env ID ...] [--sizes 1 16 64 256]
+                                 [--no-ppo]
+
+Table 3, per env, N ∈ ``--sizes`` arms and 1 and 2 kernel threads: env steps/s of
+``gym.make_vec(id, num_envs=N, vectorization_mode="vector_entry_point")`` under bench.py's A/B
+workload (every arm commanded the same targets, from the same start), per core (÷ threads), the
+ratio to the single env's steps/s measured in the same repetition, and the overhead ratio: wall
+time per simulated second ÷ that of the bare compiled physics of the same N arms (``mj_step(m, d,
+nstep)`` on each arm's MjData, one after the other, on one thread) over the same simulated time.
+Batched env and bare physics alternate in chunks, so that load from other processes falls on both.
+``2 threads ÷ 1`` is the speed-up of the second thread.
+
+Table 4: PPO's end-to-end training throughput (env steps/s of ``model.learn``, ``MlpPolicy``
+[64, 64], ``n_envs=16``, ``n_steps`` 256, one torch thread) through :class:`drrac_gym.vector.SB3VecEnv` over the
+batched env against Stable-Baselines3's ``SubprocVecEnv`` (16 worker processes).
+"""
+
+from __future__ import annotations
+
+import argparse
+import time
+from collections.abc import Sequence
+
+import gymnasium as gym
+import mujoco
+import numpy as np
+from tabulate import tabulate
+
+import drrac_gym  # noqa: F401 (registers the envs)
+from bench import CONFIGS, SWITCH, Workload
+
+CHUNKS = 5
+
+
+def _median(values: Sequence[float]) -> float:
+    return float(np.median(values))
+
+
+class Batched:
+    """The batched env under bench.py's workload, stepped in chunks; resets are not timed."""
+
+    def __init__(self, env_id: str, n: int, threads: int, work: Workload) -> None:
+        self.env = gym.make_vec(env_id, num_envs=n, vectorization_mode="vector_entry_point",
+                                num_threads=threads)
+        self.batches = [np.tile(a, (n, 1)) for a in work.actions]
+        self.options, self.t = work.options, 0
+        self.env.reset(seed=0, options=self.options)
+        self.max_steps = self.env.max_episode_steps
+
+    def run(self, steps: int) -> float:
+        wall = 0.0
+        for _ in range(steps):
+            if self.t == self.max_steps - 1:  # before the time limit: no autoreset step
+                self.env.reset(options=self.options)
+                self.t = 0
+            start = time.perf_counter()
+            self.env.step(self.batches[(self.t // SWITCH) % 2])
+            wall += time.perf_counter() - start
+            self.t += 1
+        return wall
+
+
+def bare_compiled(venv, steps: int) -> float:
+    """Wall s of ``mj_step(m, d, nstep)`` on each arm's MjData for ``steps`` env steps' time."""
+    base = venv.envs[0]
+    nstep = steps * base.ticks_per_step * base.substeps
+    start = time.perf_counter()
+    for env in venv.envs:
+        mujoco.mj_step(env.model, env.data, nstep=nstep)
+    return time.perf_counter() - start
+
+
+def batched_table(env_id: str, sizes: Sequence[int], reps: int, steps: int) -> list[list[str]]:
+    single = Workload(env_id, "drrac")
+    single.run(20)
+    rows, per_thread = [], {}
+    for n in sizes:
+        for threads in (1, 2):
+            batched = Batched(env_id, n, threads, single)
+            bare_env = gym.make_vec(env_id, num_envs=n, vectorization_mode="vector_entry_point")
+            bare_env.reset(seed=0, options=single.options)
+            batched.run(3)
+            chunk = max(1, steps // CHUNKS)
+            rates, ratios, vs_single = [], [], []
+            for _ in range(reps):
+                wall = wall_bare = wall_single = 0.0
+                for _ in range(CHUNKS):
+                    wall += batched.run(chunk)
+                    wall_bare += bare_compiled(bare_env.unwrapped, chunk)
+                    wall_single += single.run(chunk)
+                rates.append(n * CHUNKS * chunk / wall)
+                ratios.append(wall / wall_bare)
+                vs_single.append(rates[-1] / (CHUNKS * chunk / wall_single))
+            batched.env.close()
+            bare_env.close()
+            per_thread[n, threads] = _median(rates)
+            speedup = (f"{per_thread[n, 2] / per_thread[n, 1]:.2f}" if threads == 2 else "")
+            rows.append([env_id.split("/")[-1], n, threads, f"{_median(rates):,.0f}",
+                         f"{_median(rates) / threads:,.0f}", f"{_median(vs_single):.2f}",
+                         f"{_median(ratios):.2f}", speedup])
+    single.env.close()
+    return rows
+
+
+def ppo_throughput(env_id: str, timesteps: int) -> list[list[str]]:
+    """PPO's env steps/s through SB3VecEnv (batched) and SubprocVecEnv, n_envs = 16."""
+    from stable_baselines3 import PPO
+    from stable_baselines3.common.env_util import make_vec_env
+    from stable_baselines3.common.vec_env import SubprocVecEnv, VecMonitor
+
+    import torch
+
+    from drrac_gym.vector import SB3VecEnv
+
+    torch.set_num_threads(1)  # SB3's small nets on CPU: one thread, no spinning OpenMP pool
+
+    def batched():
+        venv = gym.make_vec(env_id, num_envs=16, vectorization_mode="vector_entry_point",
+                            autoreset_mode=gym.vector.AutoresetMode.SAME_STEP)
+        return VecMonitor(SB3VecEnv(venv))
+
+    def subproc():
+        return make_vec_env(env_id, n_envs=16, vec_env_cls=SubprocVecEnv,
+                            vec_env_kwargs={"start_method": "spawn"})
+
+    rows, rates = [], {}
+    for label, make in (("SB3VecEnv (batched)", batched), ("SubprocVecEnv", subproc)):
+        vec = make()
+        model = PPO("MlpPolicy", vec, n_steps=256, batch_size=256, seed=0, device="cpu",
+                    policy_kwargs={"net_arch": [64, 64]})
+        model.learn(16 * 256)  # warm-up: workers started, first rollout
+        start = time.perf_counter()
+        model.learn(timesteps, reset_num_timesteps=False)
+        rates[label] = timesteps / (time.perf_counter() - start)
+        vec.close()
+        rows.append([label, f"{rates[label]:,.0f}"])
+    ratio = rates["SB3VecEnv (batched)"] / rates["SubprocVecEnv"]
+    rows.append(["ratio batched ÷ SubprocVecEnv", f"{ratio:.2f}"])
+    return rows
+
+
+def print_tables(env_ids: Sequence[str], sizes: Sequence[int], reps: int, steps: int,
+                 ppo_env: str | None, ppo_timesteps: int) -> None:
+    rows = []
+    for env_id in env_ids:
+        rows += batched_table(env_id, sizes, reps, steps)
+    print(tabulate(rows, tablefmt="github", headers=(
+        "env (drrac)", "N arms", "threads", "env steps/s", "per core", "÷ single env",
+        "overhead ratio (bare compiled physics, same N)", "2 threads ÷ 1")))
+    if ppo_env is not None:
+        print(f"\nPPO training throughput, {ppo_env}, MlpPolicy [64, 64], n_envs=16, "
+              f"{ppo_timesteps} env steps:\n")
+        print(tabulate(ppo_throughput(ppo_env, ppo_timesteps), tablefmt="github",
+                       headers=("vec env", "env steps/s")))
+
+
+def add_arguments(parser: argparse.ArgumentParser) -> None:
+    parser.add_argument("--batched-env", nargs="+", default=["drrac_gym/TwoLink-v0",
+                                                              "drrac_gym/Puma560Pose-v0"],
+                        choices=list(CONFIGS), help="envs of the batched table")
+    parser.add_argument("--sizes", nargs="+", type=int, default=[1, 16, 64, 256])
+    parser.add_argument("--batched-reps", type=int, default=3)
+    parser.add_argument("--batched-steps", type=int, default=30, help="env steps per repetition")
+    parser.add_argument("--ppo-timesteps", type=int, default=16 * 256 * 4)
+    parser.add_argument("--no-ppo", action="store_true", help="skip the PPO throughput table")
+
+
+def main(argv: Sequence[str] | None = None) -> None:
+    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    add_arguments(parser)
+    args = parser.parse_args(argv)
+    print_tables(args.batched_env, args.sizes, args.batched_reps, args.batched_steps,
+                 None if args.no_ppo else "drrac_gym/TwoLink-v0", args.ppo_timesteps)
+
+
+if __name__ == "__main__":
+    main()
