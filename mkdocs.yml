@@ -50,6 +50,7 @@ nav:
       - Puma560Pose-v0: envs/Puma560Pose-v0.md
       - MJCFArm-v0: envs/MJCFArm-v0.md
       - The PUMA 560 model: puma560.md
+  - Vector envs: vector.md
   - Controllers and equations: controllers.md
   - Evaluation and metrics: evaluation.md
   - Training and pretrained policies: training.md
