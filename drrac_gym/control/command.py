@@ -68,7 +68,7 @@ def task_acceleration(
         u = pe[..., rows] / kd_rows
         speed = np.sqrt(_dot(u, u))
         fast = speed > max_speed
-        if np.any(fast):
+        if fast.any():
             pe = np.array(pe, dtype=float)
             scale = np.divide(max_speed, speed, out=np.ones_like(speed), where=fast)
             pe[..., rows] *= scale[..., None]

@@ -39,8 +39,10 @@ def _batch_svd(J: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.nd
     """``np.linalg.svd`` of a stack (N, m, n) (one LAPACK ``gesdd`` per arm, the bits of
     :func:`~drrac_gym.control.laws.svd` for each), with the arms that fail marked instead of
     failing the stack: returns U, σ, Vᵀ and the failure mask (N,)."""
-    failed = ~np.isfinite(J).all(axis=(1, 2))
-    if failed.any():
+    if np.isfinite(J).all():
+        failed = np.zeros(J.shape[0], dtype=bool)
+    else:
+        failed = ~np.isfinite(J).all(axis=(1, 2))
         J = np.where(failed[:, None, None], 0.0, J)
     try:
         U, sigma, Vt = np.linalg.svd(J)

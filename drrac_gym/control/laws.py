@@ -115,9 +115,10 @@ def combine(U: np.ndarray, sigma: np.ndarray, Vt: np.ndarray, a: np.ndarray, rho
     m = sigma.shape[1]
     rho2 = (rho * rho)[:, None]
     exact = rho2[:, 0] == 0.0
+    any_exact = bool(exact.any())
     d = sigma * sigma
     d += rho2
-    if exact.any():  # the ρ → 0⁺ limit: Moore–Penrose gains, and h = 1 where they are 0
+    if any_exact:  # the ρ → 0⁺ limit: Moore–Penrose gains, and h = 1 where they are 0
         g = np.empty_like(sigma)
         damped = ~exact
         g[damped] = sigma[damped] / d[damped]
@@ -128,7 +129,7 @@ def combine(U: np.ndarray, sigma: np.ndarray, Vt: np.ndarray, a: np.ndarray, rho
     c *= g
     if w is not None:
         r = np.matmul(Vt, w[:, :, None])[:, :, 0]
-        if exact.any():
+        if any_exact:
             h = np.empty_like(sigma)
             h[damped] = rho2[damped] / d[damped]
             h[exact] = g[exact] == 0.0
