@@ -8,7 +8,7 @@
  * with the torque recomputed at every step ("physics" hold) or only at the first ("control").
  * Then, for every arm, the measurement the next tick's law reads (the same as
  * drrac_gym.control.arm_batch.BatchArmController._gather_arm in Python): mj_jacSite and mj_jacDot of the
- * site, the site's position and rotation, time, qpos, qvel, which dofs have an active joint-limit
+ * site, the site's position and (mju_mat2Quat) orientation, time, qpos, qvel, which dofs have an active joint-limit
  * constraint, and the count of MuJoCo's instability warnings.
  *
  * Arms are split into contiguous chunks over `nthreads` POSIX threads; each arm has its own
@@ -32,17 +32,19 @@ typedef void (*jac_site_fn)(const mjModel *m, const mjData *d, mjtNum *jacp, mjt
                             int site);
 typedef void (*jac_dot_fn)(const mjModel *m, const mjData *d, mjtNum *jacp, mjtNum *jacr,
                            const mjtNum point[3], int body);
+typedef void (*mat2quat_fn)(mjtNum quat[4], const mjtNum mat[9]);
 
 static step_fn step1 = NULL;
 static step_fn step2 = NULL;
 static mulm_fn mul_m = NULL;
 static jac_site_fn jac_site = NULL;
 static jac_dot_fn jac_dot = NULL;
+static mat2quat_fn mat2quat = NULL;
 
 static PyObject *bind(PyObject *self, PyObject *args) {
-    unsigned long long a[5];
-    if (!PyArg_ParseTuple(args, "KKKKK", &a[0], &a[1], &a[2], &a[3], &a[4])) return NULL;
-    for (int i = 0; i < 5; i++) {
+    unsigned long long a[6];
+    if (!PyArg_ParseTuple(args, "KKKKKK", &a[0], &a[1], &a[2], &a[3], &a[4], &a[5])) return NULL;
+    for (int i = 0; i < 6; i++) {
         if (!a[i]) {
             PyErr_SetString(PyExc_ValueError, "bind: null function address");
             return NULL;
@@ -53,6 +55,7 @@ static PyObject *bind(PyObject *self, PyObject *args) {
     mul_m = (mulm_fn)(uintptr_t)a[2];
     jac_site = (jac_site_fn)(uintptr_t)a[3];
     jac_dot = (jac_dot_fn)(uintptr_t)a[4];
+    mat2quat = (mat2quat_fn)(uintptr_t)a[5];
     Py_RETURN_NONE;
 }
 
@@ -67,7 +70,7 @@ typedef struct {
     int recompute, site, body, rotation, rows, nv, nq;
     double *jj;           /* (N, 2 rows, nv): [J_p; J_r; Jdot_p; Jdot_r] */
     double *xpos;         /* (N, 3) */
-    double *xmat;         /* (N, 9) */
+    double *xquat;        /* (N, 4): the site's orientation (rotation tasks only) */
     double *time;         /* (N,) */
     double *qpos;         /* (N, nq) */
     double *qvel;         /* (N, nv) */
@@ -100,7 +103,7 @@ static void measure(const work_t *w, Py_ssize_t i) {
     jac_site(m, d, jj, w->rotation ? jj + 3 * nv : NULL, w->site);
     jac_dot(m, d, jj + rows * nv, w->rotation ? jj + (rows + 3) * nv : NULL, point, w->body);
     memcpy(w->xpos + 3 * i, point, 3 * sizeof(double));
-    memcpy(w->xmat + 9 * i, d->site_xmat + 9 * w->site, 9 * sizeof(double));
+    if (w->rotation) mat2quat(w->xquat + 4 * i, d->site_xmat + 9 * w->site);
     w->time[i] = d->time;
     memcpy(w->qpos + i * w->nq, d->qpos, (size_t)w->nq * sizeof(double));
     memcpy(w->qvel + i * nv, d->qvel, (size_t)nv * sizeof(double));
@@ -137,7 +140,7 @@ static int get_buffer(PyObject *obj, Py_buffer *view, Py_ssize_t count, Py_ssize
 }
 
 #define NBUF 13
-/* tick(models, datas, physics, qdd, torque, jj, xpos, xmat, time, qpos, qvel, limit, unstable,
+/* tick(models, datas, physics, qdd, torque, jj, xpos, xquat, time, qpos, qvel, limit, unstable,
  *      nsub, recompute, site, body, rotation, nthreads)
  * models, datas: uint64 (N,) addresses of each arm's mjModel and mjData (same nq, nv);
  * physics: uint8 (N,), the arms to step; qdd (N, nv) in; the others out (see work_t). */
@@ -171,11 +174,11 @@ static PyObject *tick(PyObject *self, PyObject *const *args, Py_ssize_t nargs) {
         goto done;
     }
     int nv = (int)mp[0]->nv, nq = (int)mp[0]->nq, rows = rotation ? 6 : 3;
-    const Py_ssize_t count[NBUF] = {n, n, n, n * nv, n * nv, n * 2 * rows * nv, n * 3, n * 9,
+    const Py_ssize_t count[NBUF] = {n, n, n, n * nv, n * nv, n * 2 * rows * nv, n * 3, n * 4,
                                     n, n * nq, n * nv, n * nv, n};
     const Py_ssize_t size[NBUF] = {8, 8, 1, 8, 8, 8, 8, 8, 8, 8, 8, 1, 4};
     const char *names[NBUF] = {"models", "datas", "physics", "qdd", "torque", "jj", "xpos",
-                               "xmat", "time", "qpos", "qvel", "limit", "unstable"};
+                               "xquat", "time", "qpos", "qvel", "limit", "unstable"};
     for (int k = 1; k < NBUF; k++) {
         if (get_buffer(args[k], &b[k], count[k], size[k], k >= 4, names[k]) < 0) goto done;
         held = k + 1;
@@ -231,9 +234,10 @@ static PyObject *header_version(PyObject *self, PyObject *unused) {
 
 static PyMethodDef methods[] = {
     {"bind", bind, METH_VARARGS,
-     "bind(mj_step1, mj_step2, mj_mulM, mj_jacSite, mj_jacDot): the functions' addresses."},
+     "bind(mj_step1, mj_step2, mj_mulM, mj_jacSite, mj_jacDot, mju_mat2Quat): the functions' "
+     "addresses."},
     {"tick", (PyCFunction)(void (*)(void))tick, METH_FASTCALL,
-     "tick(models, datas, physics, qdd, torque, jj, xpos, xmat, time, qpos, qvel, limit, "
+     "tick(models, datas, physics, qdd, torque, jj, xpos, xquat, time, qpos, qvel, limit, "
      "unstable, nsub, recompute, site, body, rotation, nthreads)"},
     {"header_version", header_version, METH_NOARGS,
      "The mjVERSION_HEADER this extension was compiled against."},

@@ -1,7 +1,7 @@
 """Resolved-acceleration control of N copies of a MuJoCo arm at once: one batched law per tick.
 
 :class:`BatchArmController` holds N (model, data) pairs of the same arm and a measurement buffer
-for them (site Jacobians ``[J_p; J_r; J̇_p; J̇_r]``, site pose, time, q, q̇, active joint limits,
+for them (site Jacobians ``[J_p; J_r; J̇_p; J̇_r]``, site position and orientation, time, q, q̇, active joint limits,
 MuJoCo's instability count). Each tick it reads the buffer, forms a* (eq. 6; eqs. 37–38 with
 V_max) and solves the law for all arms with one batched SVD
 (:meth:`~drrac_gym.control.controller.ResolvedAccelerationController.solve_batch`); the held
@@ -112,7 +112,7 @@ def available_cores() -> int:
 class BatchArmController:
     """Resolved-acceleration controller of one site on N copies of an arm.
 
-    The measurement buffer (``jj``, ``xpos``, ``xmat``, ``time``, ``qpos``, ``qvel``, ``limit``,
+    The measurement buffer (``jj``, ``xpos``, ``xquat``, ``time``, ``qpos``, ``qvel``, ``limit``,
     ``unstable``) and the hold targets ``q_hold`` are (N, ...) arrays, row i for arm i.
 
     Args:
@@ -137,7 +137,7 @@ class BatchArmController:
     """
 
     #: The (N, ...) arrays with one row per arm.
-    ARM_BUFFERS = ("jj", "xpos", "xmat", "time", "qpos", "qvel", "limit", "unstable", "q_hold",
+    ARM_BUFFERS = ("jj", "xpos", "xquat", "time", "qpos", "qvel", "limit", "unstable", "q_hold",
                    "_torque")
 
     def __init__(
@@ -231,7 +231,7 @@ class BatchArmController:
         rows = 6 if self._rotation else 3
         self._rows = rows
         self.jj = np.zeros((N, 2 * rows, nv))
-        self.xpos, self.xmat = np.zeros((N, 3)), np.zeros((N, 9))
+        self.xpos, self.xquat = np.zeros((N, 3)), np.zeros((N, 4))
         self.time, self.qpos, self.qvel = np.zeros(N), np.zeros((N, nq)), np.zeros((N, nv))
         self.limit = np.zeros((N, nv), dtype=np.uint8)
         self.unstable = np.zeros(N, dtype=np.int32)
@@ -267,7 +267,8 @@ class BatchArmController:
         mujoco.mj_jacDot(m, d, jj[rows: rows + 3], jj[rows + 3: rows + 6] if rot else None,
                          point, self._site_body)
         self.xpos[i] = point
-        self.xmat[i] = d.site_xmat[self._site]
+        if rot:
+            mujoco.mju_mat2Quat(self.xquat[i], d.site_xmat[self._site])
         self.time[i] = d.time
         self.qpos[i] = d.qpos
         self.qvel[i] = d.qvel
@@ -279,7 +280,7 @@ class BatchArmController:
         self.unstable[i] = sum(d.warning.number[INSTABILITY_WARNINGS].tolist())
 
     def _run_kernel(self, physics: np.ndarray, qdd: np.ndarray) -> None:
-        self._kernel(*self._addresses, physics, qdd, self._torque, self.jj, self.xpos, self.xmat,
+        self._kernel(*self._addresses, physics, qdd, self._torque, self.jj, self.xpos, self.xquat,
                      self.time, self.qpos, self.qvel, self.limit, self.unstable, self.substeps,
                      self.torque_hold == "physics", self._site, self._site_body, self._rotation,
                      self.num_threads)
@@ -288,7 +289,7 @@ class BatchArmController:
     def command_batch(self, targets: np.ndarray) -> BatchOutput:
         """One control tick's q̈* of every arm towards ``targets`` (N, state_dim), base frame,
         from the measurement buffer."""
-        x = self.task_space.state(self.xpos, self.xmat, self.base)
+        x = self.task_space.state(self.xpos, self.xquat, self.base)
         qvel, jj = self.qvel, self.jj
         v = np.matmul(jj, qvel[:, :, None])[:, :, 0]
         jac = self._jac_task

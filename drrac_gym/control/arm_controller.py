@@ -90,7 +90,7 @@ class ArmController(BatchArmController):
         call overwrites."""
         if gather:
             self._gather_arm(0)
-        x = self.task_space.state(self.xpos, self.xmat, self.base)[0]
+        x = self.task_space.state(self.xpos, self.xquat, self.base)[0]
         v = self.jj[0] @ self.qvel[0]
         jac = self._jac_task[0] if self._jac_task is not None else (
             self.jj[0, self._task_rows][:, self.driven])

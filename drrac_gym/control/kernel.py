@@ -2,7 +2,7 @@
 
 ``TICK`` is the extension's ``tick`` function (one control tick's physics and measurement for N
 arms, threaded, GIL released) with MuJoCo's ``mj_step1``, ``mj_step2``, ``mj_mulM``,
-``mj_jacSite`` and ``mj_jacDot`` bound to it, taken from the libmujoco that the ``mujoco`` package
+``mj_jacSite``, ``mj_jacDot`` and ``mju_mat2Quat`` bound to it, taken from the libmujoco that the ``mujoco`` package
 loaded. It is None when the extension was not built (no C compiler at install time), when it was
 compiled against other MuJoCo headers than the loaded library's version (its structs would not
 match), or when that library cannot be found; the envs then run the same loop in Python.
@@ -21,7 +21,7 @@ import mujoco
 __all__ = ["FUNCTIONS", "TICK"]
 
 #: The MuJoCo functions the kernel calls, in ``bind``'s order.
-FUNCTIONS = ("mj_step1", "mj_step2", "mj_mulM", "mj_jacSite", "mj_jacDot")
+FUNCTIONS = ("mj_step1", "mj_step2", "mj_mulM", "mj_jacSite", "mj_jacDot", "mju_mat2Quat")
 
 
 def _load() -> Callable[..., None] | None:

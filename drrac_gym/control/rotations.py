@@ -21,20 +21,23 @@ __all__ = [
 ]
 
 
+def _hamilton(pw, px, py, pz, qw, qx, qy, qz) -> tuple:
+    """The Hamilton product's four components, for floats or arrays alike (the same operations
+    in the same order, so the same bits either way)."""
+    return (
+        pw * qw - px * qx - py * qy - pz * qz,
+        pw * qx + px * qw + py * qz - pz * qy,
+        pw * qy - px * qz + py * qw + pz * qx,
+        pw * qz + px * qy - py * qx + pz * qw,
+    )
+
+
 def quat_multiply(p: np.ndarray, q: np.ndarray) -> np.ndarray:
     """Hamilton product p ⊗ q of quaternions ``[w, x, y, z]``, shape (4,) or stacks (..., 4)."""
     p, q = np.asarray(p, dtype=float), np.asarray(q, dtype=float)
-    pw, px, py, pz = p[..., 0], p[..., 1], p[..., 2], p[..., 3]
-    qw, qx, qy, qz = q[..., 0], q[..., 1], q[..., 2], q[..., 3]
-    return np.stack(
-        (
-            pw * qw - px * qx - py * qy - pz * qz,
-            pw * qx + px * qw + py * qz - pz * qy,
-            pw * qy - px * qz + py * qw + pz * qx,
-            pw * qz + px * qy - py * qx + pz * qw,
-        ),
-        axis=-1,
-    )
+    if p.ndim == q.ndim == 1:  # one product: Python floats cost a fifth of NumPy's calls
+        return np.array(_hamilton(*p.tolist(), *q.tolist()))
+    return np.stack(_hamilton(*np.moveaxis(p, -1, 0), *np.moveaxis(q, -1, 0)), axis=-1)
 
 
 def quat_conjugate(q: np.ndarray) -> np.ndarray:

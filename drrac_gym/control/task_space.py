@@ -18,7 +18,6 @@ from __future__ import annotations
 
 from dataclasses import dataclass, field
 
-import mujoco
 import numpy as np
 
 from drrac_gym import validation as check
@@ -78,9 +77,9 @@ class PositionSpace:
     def needs_rotation(self) -> bool:
         return False
 
-    def state(self, xpos: np.ndarray, xmat: np.ndarray, base: np.ndarray) -> np.ndarray:
+    def state(self, xpos: np.ndarray, xquat: np.ndarray, base: np.ndarray) -> np.ndarray:
         """x (N, p) [m, base frame] of N arms from their sites' world positions ``xpos`` (N, 3)
-        and the base origin ``base`` (3,); ``xmat`` is unused."""
+        and the base origin ``base`` (3,); ``xquat`` is unused."""
         index = self._index
         return xpos[:, index] - base[index]
 
@@ -110,15 +109,14 @@ class PoseSpace:
     state_dim = 7
     needs_rotation = True
 
-    def state(self, xpos: np.ndarray, xmat: np.ndarray, base: np.ndarray) -> np.ndarray:
+    def state(self, xpos: np.ndarray, xquat: np.ndarray, base: np.ndarray) -> np.ndarray:
         """x (N, 7) = [position − base (3); quaternion (4), w >= 0] of N arms from their sites'
-        world positions (N, 3) and rotation matrices (N, 9) (the base frame's axes are the
-        world's)."""
+        world positions (N, 3) and orientations (N, 4) (``mju_mat2Quat`` of the site rotation;
+        the base frame's axes are the world's)."""
         x = np.empty((xpos.shape[0], 7))
         np.subtract(xpos, base, out=x[:, :3])
-        for quat, mat in zip(x[:, 3:], xmat):
-            mujoco.mju_mat2Quat(quat, mat)
         quat = x[:, 3:]
+        quat[:] = xquat
         np.negative(quat, out=quat, where=quat[:, :1] < 0.0)
         return x
 

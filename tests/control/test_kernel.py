@@ -36,12 +36,12 @@ def test_bind_rejects_null_addresses():
     from drrac_gym.control import _tick
 
     with pytest.raises(ValueError, match="null function address"):
-        _tick.bind(0, 0, 0, 0, 0)
+        _tick.bind(0, 0, 0, 0, 0, 0)
 
 
 def _arguments(ctl, qdd):
     return [*ctl._addresses, np.ones(ctl.n_arms, dtype=np.uint8), qdd, ctl._torque, ctl.jj,
-            ctl.xpos, ctl.xmat, ctl.time, ctl.qpos, ctl.qvel, ctl.limit, ctl.unstable,
+            ctl.xpos, ctl.xquat, ctl.time, ctl.qpos, ctl.qvel, ctl.limit, ctl.unstable,
             ctl.substeps, True, ctl._site, ctl._site_body, ctl._rotation, 1]
 
 

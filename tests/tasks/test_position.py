@@ -15,7 +15,7 @@ def test_position_space_selects_its_axes(axes, rows):
     space = PositionSpace(axes)
     assert space.rows == rows and space.dim == len(rows)
     xpos, base = np.array([[1.0, 2.0, 3.0], [4.0, 5.0, 6.0]]), np.array([0.5, 0.0, 1.0])
-    state = space.state(xpos, np.tile(np.eye(3).ravel(), (2, 1)), base)
+    state = space.state(xpos, np.tile([1.0, 0.0, 0.0, 0.0], (2, 1)), base)
     np.testing.assert_array_equal(state, (xpos - base)[:, list(rows)])
 
 
