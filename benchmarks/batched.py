@@ -26,10 +26,10 @@ from collections.abc import Sequence
 import gymnasium as gym
 import mujoco
 import numpy as np
+from bench import CONFIGS, SWITCH, Workload
 from tabulate import tabulate
 
 import drrac_gym  # noqa: F401 (registers the envs)
-from bench import CONFIGS, SWITCH, Workload
 
 CHUNKS = 5
 
@@ -106,11 +106,10 @@ def batched_table(env_id: str, sizes: Sequence[int], reps: int, steps: int) -> l
 
 def ppo_throughput(env_id: str, timesteps: int) -> list[list[str]]:
     """PPO's env steps/s through SB3VecEnv (batched) and SubprocVecEnv, n_envs = 16."""
+    import torch
     from stable_baselines3 import PPO
     from stable_baselines3.common.env_util import make_vec_env
     from stable_baselines3.common.vec_env import SubprocVecEnv, VecMonitor
-
-    import torch
 
     from drrac_gym.vector import SB3VecEnv
 
