@@ -10,7 +10,9 @@ ratio to the single env's steps/s measured in the same repetition, and the overh
 time per simulated second ÷ that of the bare compiled physics of the same N arms (``mj_step(m, d,
 nstep)`` on each arm's MjData, one after the other, on one thread) over the same simulated time.
 Batched env and bare physics alternate in chunks, so that load from other processes falls on both.
-``2 threads ÷ 1`` is the speed-up of the second thread.
+``2 threads ÷ 1`` is the speed-up of the second thread. A last pass splits a batched step's time
+(N = 64, one thread): kernel, batched law, the rest of the tick loop, the sub-envs' per-step
+Python (action, observation, reward, info) and the infos' stacking, against the bare physics.
 
 Table 4: PPO's end-to-end training throughput (env steps/s of ``model.learn``, ``MlpPolicy``
 [64, 64], ``n_envs=16``, ``n_steps`` 256, one torch thread) through :class:`drrac_gym.vector.SB3VecEnv` over the
@@ -26,7 +28,7 @@ from collections.abc import Sequence
 import gymnasium as gym
 import mujoco
 import numpy as np
-from bench import CONFIGS, SWITCH, Workload
+from bench import CONFIGS, SWITCH, Timer, Workload
 from tabulate import tabulate
 
 import drrac_gym  # noqa: F401 (registers the envs)
@@ -104,6 +106,52 @@ def batched_table(env_id: str, sizes: Sequence[int], reps: int, steps: int) -> l
     return rows
 
 
+def split_row(env_id: str, n: int, steps: int) -> list[str]:
+    """Where a batched step's time goes, µs per arm and env step (one thread, one timed pass of
+    ``steps`` steps, then the bare compiled physics of the same arms over the same simulated
+    time): the kernel (physics and measurement), the batched law, the rest of the tick loop,
+    the sub-envs' action parsing (``_command``) and observation, reward and info
+    (``_outcome``), and stacking the infos."""
+    import drrac_gym.vector.batched as module
+
+    work = Workload(env_id, "drrac")
+    batched = Batched(env_id, n, 1, work)
+    work.env.close()
+    venv, ctl = batched.env, batched.env.controller
+    batched.run(3)
+    timers = {"kernel": Timer(ctl, "_run_kernel"), "law": Timer(ctl, "command_batch"),
+              "tick loop": Timer(venv.tick_loop, "run")}
+    for env in venv.envs:
+        timers.setdefault("command", []).append(Timer(env, "_command"))
+        timers.setdefault("outcome", []).append(Timer(env, "_outcome"))
+    stack, total = module.stack_infos, [0.0]
+
+    def timed_stack(infos):
+        start = time.perf_counter()
+        out = stack(infos)
+        total[0] += time.perf_counter() - start
+        return out
+
+    module.stack_infos = timed_stack
+    try:
+        wall = batched.run(steps)
+    finally:
+        module.stack_infos = stack
+    bare = bare_compiled(venv, steps)
+    per = 1e6 / (steps * n)
+
+    def spent(key):
+        timer = timers[key]
+        return sum(t.total for t in timer) if isinstance(timer, list) else timer.total
+
+    rest = spent("tick loop") - spent("kernel") - spent("law")
+    venv.close()
+    return [env_id.split("/")[-1], n, f"{wall * per:.0f}", f"{bare * per:.0f}",
+            f"{spent('kernel') * per:.0f}", f"{spent('law') * per:.0f}", f"{rest * per:.0f}",
+            f"{spent('command') * per:.0f}", f"{spent('outcome') * per:.0f}",
+            f"{total[0] * per:.0f}", f"{wall / bare:.2f}"]
+
+
 def ppo_throughput(env_id: str, timesteps: int) -> list[list[str]]:
     """PPO's env steps/s through SB3VecEnv (batched) and SubprocVecEnv, n_envs = 16."""
     import torch
@@ -148,6 +196,13 @@ def print_tables(env_ids: Sequence[str], sizes: Sequence[int], reps: int, steps:
     print(tabulate(rows, tablefmt="github", headers=(
         "env (drrac)", "N arms", "threads", "env steps/s", "per core", "÷ single env",
         "overhead ratio (bare compiled physics, same N)", "2 threads ÷ 1")))
+    split = max(sizes) if max(sizes) <= 64 else 64
+    print(f"\nwhere the time goes, N = {split}, one thread (µs per arm and env step):\n")
+    print(tabulate([split_row(env_id, split, 3 * steps) for env_id in env_ids],
+                   tablefmt="github", headers=(
+        "env (drrac)", "N arms", "step", "bare physics", "kernel (physics + measurement)",
+        "batched law", "tick loop, rest", "sub-env _command", "sub-env _outcome",
+        "infos", "step ÷ bare")))
     if ppo_env is not None:
         print(f"\nPPO training throughput, {ppo_env}, MlpPolicy [64, 64], n_envs=16, "
               f"{ppo_timesteps} env steps:\n")
