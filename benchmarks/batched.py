@@ -196,7 +196,7 @@ def print_tables(env_ids: Sequence[str], sizes: Sequence[int], reps: int, steps:
     print(tabulate(rows, tablefmt="github", headers=(
         "env (drrac)", "N arms", "threads", "env steps/s", "per core", "÷ single env",
         "overhead ratio (bare compiled physics, same N)", "2 threads ÷ 1")))
-    split = max(sizes) if max(sizes) <= 64 else 64
+    split = min(max(sizes), 64)
     print(f"\nwhere the time goes, N = {split}, one thread (µs per arm and env step):\n")
     print(tabulate([split_row(env_id, split, 3 * steps) for env_id in env_ids],
                    tablefmt="github", headers=(
