@@ -119,19 +119,23 @@ class TickLoop:
         failed = np.zeros(N, dtype=bool)
         for k in range(T):
             out = ctl.command_batch(targets)
-            qd_end = ctl.qvel + dt * out.qdd
-            ok = ~out.law.failed & (_dot(qd_end) < _FAILURE_SPEED2)
-            failed |= running & ~ok
-            running &= ok
-            if not running.any():
-                break
+            law = out.law
+            ok = _dot(ctl.qvel + dt * out.qdd) < _FAILURE_SPEED2
+            if law.failed.any():
+                ok &= ~law.failed
+            if not ok.all():
+                failed |= running & ~ok
+                running &= ok
+                if not running.any():
+                    break
             time[:, k], x[:, k], qpos[:, k], qvel[:, k] = ctl.time, out.x, ctl.qpos, ctl.qvel
-            sigma[:, k], vt[:, k], rho[:, k] = out.law.sigma, out.law.Vt, out.law.rho
+            sigma[:, k], vt[:, k], rho[:, k] = law.sigma, law.Vt, law.rho
             qacc[:, k], limit[:, k] = out.qdd, ctl.limit
             torque[:, k] = ctl.physics(out.qdd, running)
             ok = (_dot(ctl.qvel) < _FAILURE_SPEED2) & (ctl.unstable == bad0)
-            failed |= running & ~ok
-            running &= ok
+            if not ok.all():
+                failed |= running & ~ok
+                running &= ok
             valid[:, k] = running
         if failed.any():
             for i in np.flatnonzero(failed).tolist():
