@@ -110,10 +110,12 @@ def orientation_error(
         (3,) e_o; zeros at θ = 0.
     """
     _check_form(form, "orientation_error")
+    if np.ndim(quat_desired) == np.ndim(quat_current) == 2 and len(quat_desired) == 1:
+        # A stack of one: its row as one quaternion pair (the same bits, with float products).
+        return orientation_error(quat_desired[0], quat_current[0], form)[None]
     qe = quat_multiply(quat_desired, quat_conjugate(quat_current))
     norm = np.sqrt(_dot(qe, qe))
-    w = qe[..., 0]
-    qe /= np.where(w < 0.0, -norm, norm)[..., None]
+    qe /= np.where(qe[..., 0] < 0.0, -norm, norm)[..., None]
     w = qe[..., 0]
     v = qe[..., 1:]
     if form == "sin_half":

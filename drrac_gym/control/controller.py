@@ -35,27 +35,42 @@ class BatchLawResult(NamedTuple):
     failed: np.ndarray
 
 
+try:  # NumPy's own gufunc behind np.linalg.svd (full matrices), without its per-call wrapper
+    from numpy.linalg._umath_linalg import svd_f as _svd_gufunc
+except ImportError:  # pragma: no cover (a NumPy without it: the public function, same bits)
+    _svd_gufunc = None
+
+
 def _batch_svd(J: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
     """``np.linalg.svd`` of a stack (N, m, n) (one LAPACK ``gesdd`` per arm, the bits of
     :func:`~drrac_gym.control.laws.svd` for each), with the arms that fail marked instead of
-    failing the stack: returns U, σ, Vᵀ and the failure mask (N,)."""
-    if np.isfinite(J).all():
-        failed = np.zeros(J.shape[0], dtype=bool)
+    failing the stack: returns U, σ, Vᵀ and the failure mask (N,).
+
+    NumPy's gufunc is called directly (it is what ``np.linalg.svd`` calls: the same bits, a
+    third of the call's cost for one arm); an arm whose J is not finite or whose ``gesdd`` does
+    not converge gets NaN there (NumPy's convention), which marks it failed."""
+    if _svd_gufunc is not None:
+        with np.errstate(invalid="ignore"):
+            U, sigma, Vt = _svd_gufunc(J, signature="d->ddd")
     else:
-        failed = ~np.isfinite(J).all(axis=(1, 2))
-        J = np.where(failed[:, None, None], 0.0, J)
-    try:
-        U, sigma, Vt = np.linalg.svd(J)
-    except np.linalg.LinAlgError:  # LAPACK did not converge for some arm: find which, alone
-        U = np.zeros((J.shape[0], J.shape[1], J.shape[1]))
-        sigma = np.zeros(J.shape[:2])
-        Vt = np.zeros((J.shape[0], J.shape[2], J.shape[2]))
-        for i, Ji in enumerate(J):
-            try:
-                U[i], sigma[i], Vt[i] = np.linalg.svd(Ji)
-            except np.linalg.LinAlgError:
-                failed[i] = True
-    return U, sigma, Vt, failed | ~np.isfinite(sigma[:, 0])
+        try:
+            U, sigma, Vt = np.linalg.svd(J)
+        except np.linalg.LinAlgError:
+            U, sigma, Vt = _svd_each(J)
+    return U, sigma, Vt, ~np.isfinite(sigma[:, 0])
+
+
+def _svd_each(J: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """``np.linalg.svd`` arm by arm, NaN for the arms where it fails."""
+    U = np.full((J.shape[0], J.shape[1], J.shape[1]), np.nan)
+    sigma = np.full(J.shape[:2], np.nan)
+    Vt = np.full((J.shape[0], J.shape[2], J.shape[2]), np.nan)
+    for i, Ji in enumerate(J):
+        try:
+            U[i], sigma[i], Vt[i] = np.linalg.svd(Ji)
+        except np.linalg.LinAlgError:
+            pass
+    return U, sigma, Vt
 
 
 def _check_C(C: object) -> float | np.ndarray:

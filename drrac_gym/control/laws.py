@@ -114,11 +114,11 @@ def combine(U: np.ndarray, sigma: np.ndarray, Vt: np.ndarray, a: np.ndarray, rho
     """
     m = sigma.shape[1]
     rho2 = (rho * rho)[:, None]
-    exact = rho2[:, 0] == 0.0
-    any_exact = bool(exact.any())
+    any_exact = not rho2.all()
     d = sigma * sigma
     d += rho2
     if any_exact:  # the ρ → 0⁺ limit: Moore–Penrose gains, and h = 1 where they are 0
+        exact = rho2[:, 0] == 0.0
         g = np.empty_like(sigma)
         damped = ~exact
         g[damped] = sigma[damped] / d[damped]

@@ -37,7 +37,12 @@ def quat_multiply(p: np.ndarray, q: np.ndarray) -> np.ndarray:
     p, q = np.asarray(p, dtype=float), np.asarray(q, dtype=float)
     if p.ndim == q.ndim == 1:  # one product: Python floats cost a fifth of NumPy's calls
         return np.array(_hamilton(*p.tolist(), *q.tolist()))
-    return np.stack(_hamilton(*np.moveaxis(p, -1, 0), *np.moveaxis(q, -1, 0)), axis=-1)
+    p, q = np.broadcast_arrays(p, q)
+    out = np.empty(p.shape)
+    flat = out.reshape(-1, 4)
+    flat[:, 0], flat[:, 1], flat[:, 2], flat[:, 3] = _hamilton(*p.reshape(-1, 4).T,
+                                                               *q.reshape(-1, 4).T)
+    return out
 
 
 def quat_conjugate(q: np.ndarray) -> np.ndarray:
