@@ -44,7 +44,7 @@ def pretrained_names() -> list[str]:
 
 
 def pretrained_path(name: str) -> str:
-    """Path of the shipped policy ``name`` (e.g. ``"sac_TwoLink-v0_darac"``); ``ValueError``
+    """Path of the shipped policy ``name`` (e.g. ``"sac_TwoLink-v1_darac"``); ``ValueError``
     listing the shipped ones if there is none."""
     entry = _FILES / "pretrained" / f"{name}.zip"
     if "/" in name or not entry.is_file():

@@ -12,7 +12,7 @@ from drrac_gym.agents import pretrained_path
 from drrac_gym.cli import main
 from drrac_gym.evaluation import available_cores
 
-SHIPPED = pretrained_path("sac_TwoLink-v0_darac")
+SHIPPED = pretrained_path("sac_TwoLink-v1_darac")
 
 
 def run(*argv):
@@ -130,19 +130,22 @@ def test_two_models_of_one_name_need_labels_and_labels_name_them(tmp_path, capsy
 def test_an_unknown_pretrained_name_lists_the_shipped_ones(tmp_path, capsys):
     assert evaluate(tmp_path, "--policy", "pretrained:sac_nope") == 2
     line = one_line_error(capsys)
-    assert "no pretrained policy 'sac_nope'; shipped: sac_Puma560Position-v0_darac" in line
+    assert "no pretrained policy 'sac_nope'; shipped: sac_Puma560Position-v1_darac" in line
     assert line.endswith("(drrac-gym list shows them)")
 
 
 @pytest.mark.parametrize("argv, needle", [
     (("--env-kwargs", "action_mode=delta"),
-     "--env-kwargs action_mode='delta', but policy 'sac_TwoLink-v0_darac' ("),
-    (("--env", "drrac_gym/Puma560Position-v0"),
-     ("was trained on drrac_gym/TwoLink-v0, not drrac_gym/Puma560Position-v0: give --env "
-     "drrac_gym/TwoLink-v0")),
+     "--env-kwargs action_mode='delta', but policy 'sac_TwoLink-v1_darac' ("),
+    (("--env", "drrac_gym/TwoLink-v0"),
+     ("was trained on drrac_gym/TwoLink-v1, not drrac_gym/TwoLink-v0: give --env "
+     "drrac_gym/TwoLink-v1")),
+    (("--env", "drrac_gym/Puma560Position-v1"),
+     ("was trained on drrac_gym/TwoLink-v1, not drrac_gym/Puma560Position-v1: give --env "
+     "drrac_gym/TwoLink-v1")),
 ])
 def test_a_learned_policy_outside_its_trained_env_is_refused(tmp_path, capsys, argv, needle):
-    assert evaluate(tmp_path, "--policy", "pretrained:sac_TwoLink-v0_darac", *argv) == 2
+    assert evaluate(tmp_path, "--policy", "pretrained:sac_TwoLink-v1_darac", *argv) == 2
     assert needle in one_line_error(capsys)
 
 
@@ -155,10 +158,10 @@ def test_policies_trained_in_different_envs_are_refused_together(tmp_path, capsy
         manifest = json.load(f)
     manifest["env_kwargs"]["action_scale"] = 0.3
     (tmp_path / "other.json").write_text(json.dumps(manifest))
-    assert evaluate(tmp_path, "--policy", "pretrained:sac_TwoLink-v0_darac", str(other)) == 2
+    assert evaluate(tmp_path, "--policy", "pretrained:sac_TwoLink-v1_darac", str(other)) == 2
     line = one_line_error(capsys)
     assert "policy 'other' (" in line and "was trained with action_scale=0.3, policy " \
-        "'sac_TwoLink-v0_darac' with action_scale=0.5: evaluate them apart" in line
+        "'sac_TwoLink-v1_darac' with action_scale=0.5: evaluate them apart" in line
 
 
 def test_a_model_without_manifest_in_an_env_of_other_spaces_is_refused(tmp_path, capsys):
@@ -166,5 +169,5 @@ def test_a_model_without_manifest_in_an_env_of_other_spaces_is_refused(tmp_path,
     13-number observation and a 2-number action; the PUMA position env 28 and 3)."""
     bare = tmp_path / "bare.zip"
     shutil.copy(SHIPPED, bare)
-    assert evaluate(tmp_path, "--env", "drrac_gym/Puma560Position-v0", "--policy", str(bare)) == 2
+    assert evaluate(tmp_path, "--env", "drrac_gym/Puma560Position-v1", "--policy", str(bare)) == 2
     assert "observation space" in one_line_error(capsys)

@@ -174,14 +174,14 @@ def zoo_run(root, normalize=True, stats=True):
     import yaml
     from drrac_gym.agents import pretrained_path
 
-    name = "sac_TwoLink-v0_darac"
-    run = root / "logs" / "sac" / "drrac_gym-TwoLink-v0_1"
-    params = run / "drrac_gym-TwoLink-v0"
+    name = "sac_TwoLink-v1_darac"
+    run = root / "logs" / "sac" / "drrac_gym-TwoLink-v1_1"
+    params = run / "drrac_gym-TwoLink-v1"
     params.mkdir(parents=True)
-    shutil.copy(pretrained_path(name), run / "drrac_gym-TwoLink-v0.zip")
+    shutil.copy(pretrained_path(name), run / "drrac_gym-TwoLink-v1.zip")
     if stats:
         shutil.copy(pretrained_path(name)[:-4] + "_vecnormalize.pkl", params / "vecnormalize.pkl")
-    args = OrderedDict([("algo", "sac"), ("env", "drrac_gym/TwoLink-v0"), ("env_kwargs", {
+    args = OrderedDict([("algo", "sac"), ("env", "drrac_gym/TwoLink-v1"), ("env_kwargs", {
         "controller": "darac", "action_mode": "goal_offset", "action_scale": 0.5}), ("seed", 0)])
     config = OrderedDict([("normalize", "dict(norm_obs=True, norm_reward=True)" if normalize
                            else False), ("policy", "MlpPolicy")])
@@ -192,8 +192,8 @@ def zoo_run(root, normalize=True, stats=True):
 
 
 def zoo_rows(policy, **kwargs):
-    config = EvalConfig(controllers=("darac",), policies=(policy,), episodes=2, seed=3,
-                        max_episode_steps=20, **kwargs)
+    config = EvalConfig(env_id="drrac_gym/TwoLink-v1", controllers=("darac",), policies=(policy,),
+                        episodes=2, seed=3, max_episode_steps=20, **kwargs)
     return [{k: v for k, v in r.items() if k != "policy"} for r in evaluate(config)]
 
 
@@ -204,13 +204,13 @@ def test_a_zoo_run_folder_is_its_model_env_kwargs_and_vecnormalize(tmp_path):
 
     run = zoo_run(tmp_path)
     source = resolve_policy(str(run))
-    assert source.label == "drrac_gym-TwoLink-v0_1" and source.algo == "SAC"
-    assert source.vecnormalize == str(run / "drrac_gym-TwoLink-v0" / "vecnormalize.pkl")
-    assert source.env_id == "drrac_gym/TwoLink-v0"
+    assert source.label == "drrac_gym-TwoLink-v1_1" and source.algo == "SAC"
+    assert source.vecnormalize == str(run / "drrac_gym-TwoLink-v1" / "vecnormalize.pkl")
+    assert source.env_id == "drrac_gym/TwoLink-v1"
     assert source.env_kwargs["action_mode"] == "goal_offset"
-    inside = resolve_policy(str(run / "drrac_gym-TwoLink-v0.zip"))  # the zip itself: the same
+    inside = resolve_policy(str(run / "drrac_gym-TwoLink-v1.zip"))  # the zip itself: the same
     assert (inside.vecnormalize, inside.env_kwargs) == (source.vecnormalize, source.env_kwargs)
-    shipped = zoo_rows("pretrained:sac_TwoLink-v0_darac")
+    shipped = zoo_rows("pretrained:sac_TwoLink-v1_darac")
     assert zoo_rows(str(run)) == shipped
     assert zoo_rows(str(zoo_run(tmp_path / "bare", stats=False))) != shipped
 
@@ -224,9 +224,9 @@ def test_a_zoo_run_that_does_not_normalise_ignores_stray_statistics(tmp_path):
 def test_bad_run_folders_are_one_line(tmp_path, capsys):
     (tmp_path / "empty").mkdir()
     run = zoo_run(tmp_path / "nomodel")
-    (run / "drrac_gym-TwoLink-v0.zip").unlink()
+    (run / "drrac_gym-TwoLink-v1.zip").unlink()
     for folder, needle in ((tmp_path / "empty", "is no rl-zoo3 run folder"),
-                           (run, "has no model (drrac_gym-TwoLink-v0.zip or best_model.zip)")):
+                           (run, "has no model (drrac_gym-TwoLink-v1.zip or best_model.zip)")):
         code = main(["evaluate", "--out", str(tmp_path / "out"), "--no-progress", "--policy",
                      str(folder)])
         err = capsys.readouterr().err.strip().splitlines()

@@ -1,11 +1,11 @@
 # SAC hyperparameters in rl-zoo3's format (keyed by env id); used by `drrac-gym train --algo sac`
 # and by `python -m rl_zoo3.train --algo sac --env ID --gym-packages drrac_gym --conf-file ...`.
 # Small networks, half a gradient step per env step, VecNormalize on observations and rewards (the
-# joint speeds reach 10^2 rad/s and the failure penalties are rare outliers). The shipped policies
-# used these with action_mode="goal_offset", action_scale=0.5, learning_starts=0 and drrac-gym
-# train's warm start from the detour baseline (--demo detour --bc-per-rollout 4), 26 min each on
-# the 2-core CPU (see agents/pretrained/*.json and the README for the commands). Without the warm
-# start, SAC from scratch did not beat the goal baseline within that budget.
+# joint speeds reach 10^2 rad/s and the failure penalties are rare outliers). The shipped (v1)
+# policies used these with action_mode="goal_offset", action_scale=0.5, learning_starts=0 and
+# drrac-gym train's warm start from the detour baseline (--demo detour --bc-per-rollout 4), 20 min
+# each on the 2-core CPU (see agents/pretrained/*.json and docs/training.md for the commands).
+# Without the warm start, SAC from scratch did not beat the goal baseline on v0 within 10 min.
 drrac_gym/TwoLink-v0: &sac
   n_timesteps: !!float 6e4
   policy: MlpPolicy
