@@ -1,4 +1,4 @@
-"""The ``drrac-gym`` command: ``list``, ``reproduce``, ``evaluate`` and ``train``."""
+"""The ``drrac-gym`` command: ``list``, ``reproduce``, ``evaluate``, ``train`` and ``sweep``."""
 
 from __future__ import annotations
 
@@ -120,6 +120,27 @@ def _add_train(sub: argparse._SubParsersAction) -> None:
     tr.set_defaults(run=run)
 
 
+def _add_sweep(sub: argparse._SubParsersAction) -> None:
+    """``drrac-gym sweep``: :mod:`drrac_gym.sweep`, imported only when the command runs."""
+    from drrac_gym.sweep.command import add_arguments as add_sweep_arguments
+
+    def run(args: argparse.Namespace) -> int:
+        from drrac_gym.sweep.command import run_cli
+
+        return run_cli(args)
+
+    sw = sub.add_parser(
+        "sweep", help="train many seeds × envs × controllers × algorithms (local or Ray), "
+        "evaluate on held-out seeds, rliable statistics",
+        description="One training run per (env, controller, algo, seed), then its evaluation on "
+        "held-out reset seeds with the scripted baselines; resumable. Writes OUT/runs/, runs.csv, "
+        "aggregate.json, improvement.json, aggregate.md and figures.",
+    )
+    sw.__class__ = _OneLineErrorParser
+    add_sweep_arguments(sw)
+    sw.set_defaults(run=run)
+
+
 def build_parser() -> argparse.ArgumentParser:
     parser = argparse.ArgumentParser(prog="drrac-gym", description=__doc__)
     sub = parser.add_subparsers(dest="command", required=True)
@@ -135,6 +156,7 @@ def build_parser() -> argparse.ArgumentParser:
     rep.set_defaults(run=_reproduce)
     _add_evaluate(sub)
     _add_train(sub)
+    _add_sweep(sub)
     return parser
 
 

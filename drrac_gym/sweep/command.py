@@ -1,0 +1,110 @@
+"""The ``drrac-gym sweep`` command: its arguments (:func:`add_arguments`) and :func:`run_cli`."""
+
+from __future__ import annotations
+
+import argparse
+import sys
+from typing import Any
+
+__all__ = ["add_arguments", "config_from_args", "run_cli"]
+
+
+def add_arguments(parser: argparse.ArgumentParser) -> None:
+    """Add the arguments of ``drrac-gym sweep`` to ``parser`` (imports nothing heavy)."""
+    parser.add_argument("--env", nargs="+", default=["drrac_gym/TwoLink-v1"], metavar="ID",
+                        help="env ids (the drrac_gym/ namespace may be left out; default "
+                        "drrac_gym/TwoLink-v1)")
+    parser.add_argument("--controller", nargs="+", default=["darac", "drrac"], metavar="NAME",
+                        help="controllers (default: darac drrac)")
+    parser.add_argument("--algo", nargs="*", default=["ppo"], metavar="ALGO",
+                        help="algorithms trained: ppo, sac, td3 (default ppo)")
+    parser.add_argument("--seeds", nargs="+", default=["5"], metavar="K",
+                        help="training seeds: K (0 … K-1), a list, or ranges A-B (default 5)")
+    parser.add_argument("--timesteps", type=lambda v: int(float(v)), default=100_000,
+                        help="training timesteps per run (default 1e5)")
+    parser.add_argument("--eval-episodes", type=int, default=100,
+                        help="held-out evaluation episodes per run (default 100)")
+    parser.add_argument("--eval-seed", type=int, default=100_000,
+                        help="held-out episode i uses reset seed EVAL_SEED + i (default 100000)")
+    parser.add_argument("--eval-freq", type=lambda v: int(float(v)), default=None,
+                        help="timesteps between learning-curve evaluations (default: a tenth of "
+                        "--timesteps)")
+    parser.add_argument("--curve-episodes", type=int, default=None,
+                        help="episodes per learning-curve evaluation: the first held-out ones "
+                        "(default: 10, at most --eval-episodes)")
+    parser.add_argument("--n-envs", type=int, default=16,
+                        help="envs PPO steps together in the batched vector env (default 16; "
+                        "SAC and TD3 use one)")
+    parser.add_argument("--hyperparams", nargs="*", default=[], metavar="K=V",
+                        help="override the yml entries: K=V for every algorithm, ALGO:K=V for one "
+                        "(e.g. ppo:n_steps=256)")
+    parser.add_argument("--env-kwargs", nargs="*", default=[], metavar="K=V",
+                        help="env constructor kwargs of training and evaluation (Python literals)")
+    parser.add_argument("--baselines", nargs="*", default=["goal", "projected", "detour"],
+                        metavar="NAME", help="scripted baselines evaluated on the same held-out "
+                        "episodes (default: goal projected detour)")
+    parser.add_argument("--backend", default="local", help="local (default) or ray")
+    parser.add_argument("--address", default=None,
+                        help="Ray cluster to join (e.g. HEAD:6379, or auto); default: a local "
+                        "Ray instance")
+    parser.add_argument("--workers", type=int, default=None,
+                        help="local: processes (default 1, in this process); ray: runs in flight "
+                        "(default: as many as there are CPUs)")
+    parser.add_argument("--reps", type=int, default=2000,
+                        help="bootstrap replications of the intervals (default 2000)")
+    parser.add_argument("--out", default="out/sweep", help="output directory")
+    parser.add_argument("--aggregate-only", action="store_true",
+                        help="only regenerate runs.csv, aggregate.json/md and the figures from "
+                        "OUT/runs")
+    parser.add_argument("--quiet", action="store_true", help="no line per finished run")
+
+
+def config_from_args(args: argparse.Namespace) -> Any:
+    """The :class:`~drrac_gym.sweep.spec.SweepConfig` of the parsed arguments."""
+    from drrac_gym.evaluation import parse_env_kwargs
+    from drrac_gym.sweep.driver import resolve_env_id
+    from drrac_gym.sweep.spec import SweepConfig, parse_seeds
+
+    timesteps = args.timesteps
+    episodes = args.eval_episodes
+    return SweepConfig(
+        envs=tuple(resolve_env_id(e) for e in args.env),
+        controllers=tuple(args.controller), algos=tuple(a.lower() for a in args.algo),
+        seeds=parse_seeds(args.seeds), timesteps=timesteps, eval_episodes=episodes,
+        eval_seed=args.eval_seed,
+        eval_freq=args.eval_freq if args.eval_freq is not None else max(timesteps // 10, 1),
+        curve_episodes=(args.curve_episodes if args.curve_episodes is not None
+                        else max(min(10, episodes), 1)),
+        n_envs=args.n_envs, hyperparams=tuple(args.hyperparams),
+        env_kwargs=parse_env_kwargs(args.env_kwargs), baselines=tuple(args.baselines))
+
+
+def run_cli(args: argparse.Namespace) -> int:
+    """``drrac-gym sweep``: bad input is one line on stderr with exit code 2; exit code 1 if a
+    run failed (the others ran; see runs.csv), else 0."""
+    from drrac_gym.errors import DrracGymError
+    from drrac_gym.sweep.driver import sweep
+    from drrac_gym.sweep.report import aggregate
+
+    try:
+        if args.aggregate_only:
+            import os
+
+            if not os.path.isdir(os.path.join(args.out, "runs")):
+                print(f"drrac-gym sweep: error: --aggregate-only: no runs folder in {args.out!r}",
+                      file=sys.stderr)
+                return 2
+            paths = aggregate(args.out, reps=args.reps)
+            print(f"wrote {', '.join(paths)}")
+            return 0
+        result = sweep(config_from_args(args), args.out, backend=args.backend,
+                       workers=args.workers, address=args.address, reps=args.reps,
+                       quiet=args.quiet)
+    except DrracGymError as err:
+        print(f"drrac-gym sweep: error: {' '.join(str(err).split())}", file=sys.stderr)
+        return 2
+    print(f"{result['runs']} runs: {result['ran']} ran, {result['skipped']} already finished, "
+          f"{len(result['failed'])} failed" + (f" ({', '.join(result['failed'])})"
+                                               if result["failed"] else ""))
+    print(f"wrote {', '.join(result['paths'])}")
+    return 1 if result["failed"] else 0

@@ -1,0 +1,111 @@
+"""The outputs of a sweep, regenerated from its runs folder alone (:func:`aggregate`):
+``runs.csv`` (one row per run), ``aggregate.json`` (the rows of
+:func:`~drrac_gym.sweep.stats.aggregate_rows`), ``improvement.json`` (the rows of
+:func:`~drrac_gym.sweep.stats.improvement_rows`), ``aggregate.md`` (their tables, the cost and
+the failed runs) and the figures of :mod:`drrac_gym.sweep.figures`.
+
+Nothing in ``aggregate.json``, ``improvement.json`` or the tables depends on wall time, host or
+the order the runs finished in, so a sweep gives the same files on every backend (only the cost
+line of ``aggregate.md`` and the ``wall_s`` column of ``runs.csv`` differ).
+"""
+
+from __future__ import annotations
+
+import json
+import os
+from collections.abc import Sequence
+from typing import Any
+
+from drrac_gym.errors import MissingExtraError
+from drrac_gym.sweep.figures import write_figures
+from drrac_gym.sweep.spec import env_name
+from drrac_gym.sweep.stats import AGGREGATE_METRICS, aggregate_rows, improvement_rows
+from drrac_gym.sweep.store import collect, write_runs_csv
+
+__all__ = ["aggregate", "markdown"]
+
+
+def _interval(low: float | None, high: float | None) -> str:
+    return "" if low is None else f" [{low:.3g}, {high:.3g}]"
+
+
+def _cost(out: str, results: Sequence[dict[str, Any]]) -> list[str]:
+    ok = [r for r in results if r.get("status") == "ok"]
+    failed = [r for r in results if r.get("status") != "ok"]
+    wall = sum(float(r.get("wall_s") or 0.0) for r in results)
+    steps = sum(int(r.get("timesteps") or 0) for r in ok)
+    lines = [(f"Runs: {len(ok)} finished, {len(failed)} failed; training steps {steps:,}; "
+             f"run time {wall / 3600:.2f} CPU hours (each run on one CPU; wall time of the "
+             "sweep is this divided by the workers)."), ""]
+    if failed:
+        lines += ["Failed runs:", ""]
+        lines += [f"- `{os.path.relpath(r['folder'], out)}`: {r.get('error')}" for r in failed]
+        lines.append("")
+    return lines
+
+
+def markdown(rows: Sequence[dict[str, Any]], improvements: Sequence[dict[str, Any]],
+             results: Sequence[dict[str, Any]], out: str,
+             metrics: Sequence[str] = AGGREGATE_METRICS) -> str:
+    """``aggregate.md``: per env, a controller × policy table of IQM [95 % interval] per metric,
+    and the probability of improvement of each learned policy over each scripted baseline."""
+    from tabulate import tabulate
+
+    lines = ["# Sweep results", "",
+             ("Per cell: IQM of the per-seed scores (mean over the held-out episodes) with its "
+             "stratified-bootstrap 95 % interval over the seeds; scripted baselines: one "
+             "deterministic run, interval over the episodes (rliable; see "
+             "`drrac_gym.sweep.stats`)."), ""]
+    lines += _cost(out, results)
+    for env in dict.fromkeys(r["env"] for r in rows):
+        lines += [f"## {env_name(env)}", ""]
+        cell: dict[tuple[str, str], dict[str, Any]] = {}
+        for r in rows:
+            if r["env"] == env:
+                entry = cell.setdefault((r["controller"], r["policy"]), {"n": r["n_seeds"]})
+                entry[r["metric"]] = f"{r['iqm']:.4g}{_interval(r['ci_low'], r['ci_high'])}"
+        table = [(c, p, v["n"], *[v.get(m, "–") for m in metrics]) for (c, p), v in cell.items()]
+        lines += [tabulate(table, headers=("controller", "policy", "seeds", *metrics),
+                           tablefmt="github", disable_numparse=True), ""]
+        mine = [r for r in improvements if r["env"] == env]
+        if mine:
+            pairs: dict[tuple[str, str, str], dict[str, str]] = {}
+            for r in mine:
+                text = f"{r['probability']:.2f}{_interval(r['ci_low'], r['ci_high'])}"
+                pairs.setdefault((r["controller"], r["policy"], r["baseline"]), {})[
+                    r["metric"]] = text
+            heads = [f"P({m} {'higher' if m == 'return' else 'lower'})" for m in metrics]
+            table = [(c, p, b, *[v.get(m, "–") for m in metrics])
+                     for (c, p, b), v in pairs.items()]
+            lines += [("Probability of improvement over the scripted baselines, paired on the "
+                      "held-out episodes (an interval excluding 0.5 is a significant difference):"),
+                      "", tabulate(table, headers=("controller", "policy", "baseline", *heads),
+                                   tablefmt="github", disable_numparse=True), ""]
+    return "\n".join(lines)
+
+
+def aggregate(out: str, reps: int = 2000, seed: int = 0, figures: bool = True) -> list[str]:
+    """Regenerate ``runs.csv``, ``aggregate.json``, ``improvement.json``, ``aggregate.md`` and
+    (``figures``) the PNGs in ``out`` from ``out/runs`` alone; ``reps`` bootstrap replications,
+    bootstrap generator seeded with ``seed``. Returns the paths written."""
+    try:
+        import rliable  # noqa: F401
+    except ImportError as err:
+        raise MissingExtraError("sweep", "the sweep statistics", err.name) from None
+    results = collect(out)
+    rows = aggregate_rows(results, reps=reps, seed=seed)
+    improvements = improvement_rows(results, reps=reps, seed=seed)
+    paths = [write_runs_csv(out, results)]
+    for name, payload in (("aggregate.json", rows), ("improvement.json", improvements)):
+        path = os.path.join(out, name)
+        with open(path, "w") as f:
+            json.dump(payload, f, indent=1)
+            f.write("\n")
+        paths.append(path)
+    path = os.path.join(out, "aggregate.md")
+    with open(path, "w") as f:
+        f.write(markdown(rows, improvements, results, out))
+    paths.append(path)
+    if figures:
+        paths += write_figures(out, results, reps=reps)
+    return paths
