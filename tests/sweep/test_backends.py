@@ -1,0 +1,74 @@
+"""The sweep of :data:`conftest.CONFIG` on the local backend and on a local Ray instance
+(``num_cpus=2``) gives the same aggregate.json and improvement.json; runs.csv records the failed
+runs with their error and the others finished."""
+
+from __future__ import annotations
+
+import csv
+import json
+
+import pytest
+from sweep_case import CONFIG, REPS
+
+from drrac_gym.sweep import sweep
+
+REQUIRED = {"env", "controller", "policy", "metric", "n_seeds", "iqm", "mean", "median",
+            "ci_low", "ci_high"}
+
+
+def test_local_sweep_writes_every_output_and_records_the_failed_runs(local_sweep):
+    out, summary = local_sweep
+    assert summary["runs"] == 2 * (3 + 2 + 2) and summary["ran"] == summary["runs"]
+    assert sorted(summary["failed"]) == [f"TwoLink-v1/{c}/td3/seed_{s}"
+                                         for c in ("darac", "drrac") for s in (0, 1)]
+    with open(out / "runs.csv") as f:
+        runs = list(csv.DictReader(f))
+    assert len(runs) == 14
+    for row in runs:
+        if row["policy"] == "td3":
+            assert row["status"] == "failed" and "no_such_kwarg" in row["error"]
+            assert "\n" not in row["error"]
+        else:
+            assert row["status"] == "ok" and row["error"] == "" and row["episodes"] == "3"
+            assert float(row["return"]) < 0
+    assert {r["timesteps"] for r in runs if r["policy"] == "ppo"} == {"2048"}
+    rows = json.loads((out / "aggregate.json").read_text())
+    assert all(REQUIRED <= set(r) for r in rows)
+    cells = {(r["controller"], r["policy"], r["metric"]): r for r in rows}
+    assert {p for _, p, _ in cells} == {"goal", "projected", "detour", "ppo"}  # no td3
+    assert {m for _, _, m in cells} == {"return", "fluctuation_count", "self_motion"}
+    ppo = cells["darac", "ppo", "return"]
+    assert ppo["n_seeds"] == 2 and ppo["ci_low"] <= ppo["iqm"] <= ppo["ci_high"]
+    goal = cells["darac", "goal", "return"]
+    assert goal["n_seeds"] == 1 and goal["ci_over"] == "episodes"
+    assert goal["iqm"] == goal["mean"] == goal["median"]
+    improvements = json.loads((out / "improvement.json").read_text())
+    assert len(improvements) == 2 * 3 * 3  # controllers × baselines × metrics
+    assert all(0.0 <= r["probability"] <= 1.0 for r in improvements)
+    text = (out / "aggregate.md").read_text()
+    assert "td3/seed_0" in text and "Probability of improvement" in text
+    for name in ("curves_TwoLink-v1.png", "profile_TwoLink-v1.png"):
+        assert (out / name).read_bytes()[:4] == b"\x89PNG"
+    run = out / "runs" / "TwoLink-v1" / "darac" / "ppo" / "seed_1"
+    assert {"model.zip", "model_vecnormalize.pkl", "manifest.json", "evaluations.csv",
+            "episodes.csv", "result.json"} <= {p.name for p in run.iterdir()}
+    with open(run / "evaluations.csv") as f:
+        assert [int(r["timesteps"]) for r in csv.DictReader(f)] == [0, 1024, 2048]
+    manifest = json.loads((run / "manifest.json").read_text())
+    assert manifest["seed"] == 1 and manifest["kept"]["model"] == "model.zip"
+
+
+def test_ray_backend_gives_the_same_results(local_sweep, tmp_path):
+    ray = pytest.importorskip("ray")
+    local, _ = local_sweep
+    ray.init(num_cpus=2, include_dashboard=False, log_to_driver=False)
+    try:
+        summary = sweep(CONFIG, str(tmp_path), backend="ray", workers=2, reps=REPS, quiet=True)
+    finally:
+        ray.shutdown()
+    assert summary["ran"] == 14 and len(summary["failed"]) == 4
+    for name in ("aggregate.json", "improvement.json"):
+        assert json.loads((tmp_path / name).read_text()) == json.loads((local / name).read_text())
+    ours = json.loads((tmp_path / "runs/TwoLink-v1/drrac/ppo/seed_0/result.json").read_text())
+    theirs = json.loads((local / "runs/TwoLink-v1/drrac/ppo/seed_0/result.json").read_text())
+    assert ours["episodes"] == theirs["episodes"]  # bit for bit, every metric
