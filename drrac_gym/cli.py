@@ -83,6 +83,11 @@ def _add_evaluate(sub: argparse._SubParsersAction) -> None:
     ev.add_argument("--seed", type=int, default=0, help="episode i uses reset seed SEED + i")
     ev.add_argument("--workers", type=int, default=1,
                     help="worker processes (at most the CPU cores; the results do not depend on it)")
+    ev.add_argument("--backend", default="local",
+                    help="local (default: --workers processes) or ray (every episode a Ray task; "
+                    "the results do not depend on it)")
+    ev.add_argument("--address", default=None,
+                    help="Ray cluster to join (with --backend ray; default: a local instance)")
     ev.add_argument("--out", default="out/evaluate", help="output directory")
     ev.add_argument("--env-kwargs", nargs="*", default=[], metavar="K=V",
                     help="env constructor kwargs (Python literals)")

@@ -35,8 +35,18 @@ def run_cli(args: Any) -> int:
             reference=args.reference,
         )
         config, notes = apply_policy_env_kwargs(config)
+        backend = getattr(args, "backend", "local")
+        if backend not in ("local", "ray"):
+            raise EvaluationError(f"--backend: unknown {backend!r}; allowed: local, ray")
+        address = getattr(args, "address", None)
+        if address is not None and backend != "ray":
+            raise EvaluationError("--address joins a Ray cluster: give --backend ray")
+        if backend == "ray":
+            from drrac_gym.evaluation.ray_tasks import require_ray
+
+            require_ray()
         cores = available_cores()
-        if check.positive_int("--workers", config.workers) > cores:
+        if check.positive_int("--workers", config.workers) > cores and backend == "local":
             notes.append(f"--workers {config.workers} is more than the {cores} CPU core(s) here; "
                          f"running {cores}")
             config = dataclasses.replace(config, workers=cores)
@@ -51,7 +61,8 @@ def run_cli(args: Any) -> int:
         validate_config(config)
         for note in notes:  # after the checks: bad input stays one line
             print(f"drrac-gym evaluate: note: {note}", file=sys.stderr)
-        rows = run_tasks(config, progress=not args.no_progress)
+        rows = run_tasks(config, progress=not args.no_progress, backend=backend,
+                         address=address)
     except DrracGymError as err:
         print(f"drrac-gym evaluate: error: {err}", file=sys.stderr)
         return 2

@@ -81,10 +81,14 @@ def evaluate(config: EvalConfig, progress: bool = False) -> list[dict[str, Any]]
     return run_tasks(config, progress)
 
 
-def run_tasks(config: EvalConfig, progress: bool = False) -> list[dict[str, Any]]:
+def run_tasks(config: EvalConfig, progress: bool = False, backend: str = "local",
+              address: str | None = None) -> list[dict[str, Any]]:
     """:func:`evaluate` for a ``config`` already through
     :func:`~drrac_gym.evaluation.config.apply_policy_env_kwargs` and
-    :func:`~drrac_gym.evaluation.config.validate_config`."""
+    :func:`~drrac_gym.evaluation.config.validate_config`. ``backend="ray"`` runs every episode
+    as a Ray task of one CPU (:mod:`~drrac_gym.evaluation.ray_tasks`: a local instance with
+    ``config.workers`` CPUs if more than 1, else all; or the cluster at ``address``); the rows
+    are the same as on the local backend."""
     from tqdm.auto import tqdm
 
     tasks = _tasks(config)
@@ -92,7 +96,18 @@ def run_tasks(config: EvalConfig, progress: bool = False) -> list[dict[str, Any]
     bar = tqdm(total=len(tasks), desc="episodes", unit="ep", disable=not progress, leave=False)
     rows: list[dict[str, Any]] = []
     try:
-        if workers == 1:
+        if backend == "ray":
+            from drrac_gym.evaluation.ray_tasks import ray_map, ray_session
+
+            def on_result(task: Any, row: Any, error: BaseException | None) -> None:
+                if error is not None:
+                    raise error
+                rows.append(row)
+                bar.update()
+
+            with ray_session(address, config.workers if config.workers > 1 else None):
+                ray_map(_run_task, tasks, on_result)
+        elif workers == 1:
             for task in tasks:
                 rows.append(_run_task(task))
                 bar.update()
@@ -104,7 +119,7 @@ def run_tasks(config: EvalConfig, progress: bool = False) -> list[dict[str, Any]
                     bar.update()
     finally:
         bar.close()
-        if workers == 1:
+        if workers == 1 and backend != "ray":
             _close_cache()
     corder = {c: k for k, c in enumerate(config.controllers)}
     porder = {policy_label(p): k for k, p in enumerate(config.policies)}

@@ -20,11 +20,11 @@ from collections.abc import Callable, Sequence
 from multiprocessing.connection import Connection, wait
 from typing import Any
 
-from drrac_gym.errors import MissingExtraError
+from drrac_gym.evaluation.ray_tasks import ray_map, ray_session, require_ray
 from drrac_gym.sweep.run import execute, failed_payload
-from drrac_gym.sweep.spec import RunSpec, SweepError
+from drrac_gym.sweep.spec import RunSpec
 
-__all__ = ["BACKENDS", "run_local", "run_ray"]
+__all__ = ["BACKENDS", "require_ray", "run_local", "run_ray"]
 
 #: Receives each run's spec and payload as the run ends (in this process).
 OnDone = Callable[[RunSpec, dict[str, Any]], None]
@@ -71,54 +71,16 @@ def run_local(specs: Sequence[RunSpec], on_done: OnDone, workers: int = 1) -> No
             process.join()
 
 
-def require_ray() -> Any:
-    """The ``ray`` module; :class:`~drrac_gym.errors.MissingExtraError` naming the ``sweep``
-    extra if it is not installed."""
-    try:
-        import ray
-    except ImportError as err:
-        raise MissingExtraError("sweep", "--backend ray", err.name) from None
-    return ray
-
-
 def run_ray(specs: Sequence[RunSpec], on_done: OnDone, workers: int | None = None,
-            address: str | None = None, num_cpus: int | None = None) -> None:
-    """Run ``specs`` as Ray tasks of one CPU each (see the module docstring). A local instance
-    started here gets ``num_cpus`` CPUs (None: ``workers``, else Ray's count) and is shut down
-    at the end; an instance already initialised is used as it is."""
-    ray = require_ray()
-    started = not ray.is_initialized()
-    if started:
-        kwargs: dict[str, Any] = {"include_dashboard": False, "log_to_driver": False}
-        if address is not None:
-            kwargs["address"] = address
-        elif (num_cpus or workers) is not None:
-            kwargs["num_cpus"] = num_cpus or workers
-        try:
-            ray.init(**kwargs)
-        except Exception as err:  # noqa: BLE001 (ConnectionError, RuntimeError, ValueError ...)
-            where = f"the Ray cluster at {address!r}" if address else "a local Ray instance"
-            raise SweepError(f"cannot start or join {where}: "
-                             f"{' '.join(str(err).split())[:300]}") from None
-    task = ray.remote(num_cpus=1, max_retries=0)(execute)
-    queue, pending = list(specs), {}
-    limit = workers or len(queue) or 1
-    try:
-        while queue or pending:
-            while queue and len(pending) < limit:
-                spec = queue.pop(0)
-                pending[task.remote(spec)] = spec
-            done, _ = ray.wait(list(pending), num_returns=1)
-            for ref in done:
-                spec = pending.pop(ref)
-                try:
-                    payload = ray.get(ref)
-                except Exception as err:  # noqa: BLE001 (a lost task is a failed run)
-                    payload = failed_payload(spec, f"Ray: {type(err).__name__}: "
-                                             f"{' '.join(str(err).split())[:500]}")
-                on_done(spec, payload)
-    finally:
-        for ref in pending:
-            ray.cancel(ref, force=True)
-        if started:
-            ray.shutdown()
+            address: str | None = None) -> None:
+    """Run ``specs`` as Ray tasks of one CPU each (see the module docstring): at most
+    ``workers`` in flight; a local instance started here gets ``workers`` CPUs (None: all)."""
+
+    def on_result(spec: RunSpec, payload: Any, error: BaseException | None) -> None:
+        if error is not None:
+            payload = failed_payload(spec, f"Ray: {type(error).__name__}: "
+                                     f"{' '.join(str(error).split())[:500]}")
+        on_done(spec, payload)
+
+    with ray_session(address, num_cpus=workers):
+        ray_map(execute, specs, on_result, in_flight=workers)
