@@ -10,6 +10,8 @@ import json
 import pytest
 from sweep_case import CONFIG, REPS
 
+from drrac_gym.evaluation import EvalConfig, apply_policy_env_kwargs, validate_config
+from drrac_gym.evaluation.runner import run_tasks
 from drrac_gym.sweep import sweep
 
 REQUIRED = {"env", "controller", "policy", "metric", "n_seeds", "iqm", "mean", "median",
@@ -58,17 +60,31 @@ def test_local_sweep_writes_every_output_and_records_the_failed_runs(local_sweep
     assert manifest["seed"] == 1 and manifest["kept"]["model"] == "model.zip"
 
 
-def test_ray_backend_gives_the_same_results(local_sweep, tmp_path):
+@pytest.fixture(scope="module")
+def ray_instance():
+    """A local Ray instance of 2 CPUs for the tests of this module, shut down after them."""
     ray = pytest.importorskip("ray")
-    local, _ = local_sweep
     ray.init(num_cpus=2, include_dashboard=False, log_to_driver=False)
-    try:
-        summary = sweep(CONFIG, str(tmp_path), backend="ray", workers=2, reps=REPS, quiet=True)
-    finally:
-        ray.shutdown()
+    yield ray
+    ray.shutdown()
+
+
+def test_ray_backend_gives_the_same_results(local_sweep, tmp_path, ray_instance):
+    local, _ = local_sweep
+    summary = sweep(CONFIG, str(tmp_path), backend="ray", workers=2, reps=REPS, quiet=True)
     assert summary["ran"] == 14 and len(summary["failed"]) == 4
+    assert ray_instance.is_initialized()  # an instance started by the caller is left running
     for name in ("aggregate.json", "improvement.json"):
         assert json.loads((tmp_path / name).read_text()) == json.loads((local / name).read_text())
     ours = json.loads((tmp_path / "runs/TwoLink-v1/drrac/ppo/seed_0/result.json").read_text())
     theirs = json.loads((local / "runs/TwoLink-v1/drrac/ppo/seed_0/result.json").read_text())
     assert ours["episodes"] == theirs["episodes"]  # bit for bit, every metric
+
+
+def test_evaluate_on_ray_gives_the_same_episodes(local_sweep, ray_instance):
+    model = local_sweep[0] / "runs/TwoLink-v1/darac/ppo/seed_0/model.zip"
+    config = EvalConfig(env_id="drrac_gym/TwoLink-v1", policies=("goal", f"ppo:{model}"),
+                        episodes=2, seed=5, max_episode_steps=20)
+    config = apply_policy_env_kwargs(config)[0]
+    validate_config(config)
+    assert run_tasks(config, backend="ray") == run_tasks(config)

@@ -48,3 +48,17 @@ def test_aggregate_only_without_runs_and_an_out_that_is_a_file(tmp_path, capsys)
     (tmp_path / "file").write_text("")
     assert run(*SMALL, "--out", str(tmp_path / "file")) == 2
     assert "is a file" in capsys.readouterr().err
+
+
+@pytest.mark.parametrize("argv, message", [
+    (["--backend", "slurm"], "--backend: unknown 'slurm'; allowed: local, ray"),
+    (["--address", "localhost:6379"], "--address joins a Ray cluster: give --backend ray"),
+])
+def test_evaluate_backend_options_are_checked(tmp_path, capsys, argv, message):
+    try:
+        code = main(["evaluate", "--out", str(tmp_path / "out"), "--no-progress", *argv])
+    except SystemExit as exc:
+        code = exc.code
+    assert code == 2
+    err = capsys.readouterr().err
+    assert err.count("\n") == 1 and message in err
