@@ -68,6 +68,9 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
     parser.add_argument("--max-minutes", type=float, default=None,
                         help="stop training after this much wall time (min)")
     parser.add_argument("--threads", type=int, default=1, help="torch threads")
+    parser.add_argument("--vec-threads", type=int, default=None,
+                        help="threads of the batched vector env's physics with --n-envs > 1 "
+                        "(default: the cores available; the results do not depend on it)")
     parser.add_argument("--progress", action=argparse.BooleanOptionalAction, default=True,
                         help="progress bar (tqdm + rich)")
     parser.add_argument("--verbose", type=int, default=0, help="SB3 verbosity")

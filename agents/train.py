@@ -311,11 +311,14 @@ def train(args: argparse.Namespace) -> dict[str, Any]:
     n_envs = int(args.n_envs if args.n_envs is not None else params.get("n_envs", 1))
     if args.demo is not None:
         _check_demo_args(args, algo, n_envs)
+    vec_threads = getattr(args, "vec_threads", None)
+    if vec_threads is not None and not (isinstance(vec_threads, int) and vec_threads >= 1):
+        raise TrainingError(f"--vec-threads must be an integer >= 1, got {vec_threads!r}")
 
     git = _git_commit()  # at the start: the code this run executes
     torch.set_num_threads(args.threads)
     os.makedirs(args.out, exist_ok=True)
-    vec_env = _training_envs(args.env, env_kwargs, n_envs, args.seed)
+    vec_env = _training_envs(args.env, env_kwargs, n_envs, args.seed, vec_threads)
     normalize = _expression("normalize", params.get("normalize", False))
     if normalize:
         vec_env = VecNormalize(vec_env, **(normalize if isinstance(normalize, dict) else {}),
@@ -403,9 +406,11 @@ def _check_demo_args(args: argparse.Namespace, algo: str, n_envs: int) -> None:
         raise TrainingError(f"--demo-noise must be >= 0, got {args.demo_noise}")
 
 
-def _training_envs(env_id: str, env_kwargs: dict[str, Any], n_envs: int, seed: int) -> Any:
+def _training_envs(env_id: str, env_kwargs: dict[str, Any], n_envs: int, seed: int,
+                   threads: int | None = None) -> Any:
     """The SB3 ``VecEnv`` of ``n_envs`` envs seeded seed + i: ``DummyVecEnv`` over one env, the
-    batched vector env (:class:`drrac_gym.vector.SB3VecEnv`, N arms in this process) for more."""
+    batched vector env (:class:`drrac_gym.vector.SB3VecEnv`, N arms in this process, its physics
+    on ``threads`` threads, None: the cores available) for more."""
     import gymnasium as gym
     from stable_baselines3.common.env_util import make_vec_env
     from stable_baselines3.common.vec_env import DummyVecEnv, VecMonitor
@@ -416,7 +421,8 @@ def _training_envs(env_id: str, env_kwargs: dict[str, Any], n_envs: int, seed: i
         return make_vec_env(_make_env, n_envs=1, seed=seed, vec_env_cls=DummyVecEnv,
                             env_kwargs={"env_id": env_id, **env_kwargs})
     batched = gym.make_vec(env_id, num_envs=n_envs, vectorization_mode="vector_entry_point",
-                           autoreset_mode=gym.vector.AutoresetMode.SAME_STEP, **env_kwargs)
+                           autoreset_mode=gym.vector.AutoresetMode.SAME_STEP, num_threads=threads,
+                           **env_kwargs)
     vec_env = VecMonitor(SB3VecEnv(batched))
     vec_env.seed(seed)
     return vec_env
