@@ -35,7 +35,7 @@ def train_namespace(spec: RunSpec, out: str) -> argparse.Namespace:
     env, controller, algorithm, seed, timesteps, envs and hyperparameters; the learning curve
     every ``eval_freq`` timesteps on the first ``curve_episodes`` held-out seeds; the final model
     kept (``--keep final``), no checkpoints, no final evaluation in the manifest (the sweep's own
-    follows), no progress bar, one torch thread."""
+    follows), no progress bar, one torch thread and one physics thread."""
     from drrac_gym.agents.arguments import add_arguments
 
     parser = argparse.ArgumentParser()
@@ -50,6 +50,7 @@ def train_namespace(spec: RunSpec, out: str) -> argparse.Namespace:
     args.eval_seed = spec.eval_seed
     args.final_eval_episodes, args.checkpoint_freq, args.keep = 0, 0, "final"
     args.progress, args.verbose, args.threads = False, 0, 1
+    args.vec_threads = 1  # one CPU per run: the physics of the batched env on one thread too
     return args
 
 
