@@ -54,6 +54,7 @@ nav:
   - Controllers and equations: controllers.md
   - Evaluation and metrics: evaluation.md
   - Training and pretrained policies: training.md
+  - Sweeps (many seeds, Ray, rliable): sweeps.md
   - Reproducing the paper: reproduce.md
   - Rendering and headless machines: rendering.md
   - Performance: performance.md
