@@ -40,20 +40,27 @@ def resolve_env_id(name: str) -> str:
     raise SweepError(f"unknown env id {name!r}; allowed: {', '.join(drrac_gym.ENV_SPECS)}")
 
 
-def _require_train() -> None:
+def _require_extras() -> None:
+    """:class:`~drrac_gym.errors.MissingExtraError` unless the ``train`` extra (the runs) and
+    rliable (the statistics, ``sweep`` extra) import."""
     try:
         import stable_baselines3  # noqa: F401
         import torch  # noqa: F401
         import yaml  # noqa: F401
     except ImportError as err:
         raise MissingExtraError("train", "drrac-gym sweep", err.name) from None
+    try:
+        import rliable  # noqa: F401
+    except ImportError as err:
+        raise MissingExtraError("sweep", "drrac-gym sweep", err.name) from None
 
 
 def validate(config: SweepConfig) -> None:
     """:class:`SweepError` (one line) for an unknown env, controller, algorithm or baseline, a bad
     count, seed, hyperparameter or env kwarg; :class:`~drrac_gym.errors.MissingExtraError`
-    without the ``train`` extra. The hyperparameters of every (algorithm, env) are looked up in
-    the shipped yml here, and every (env, controller) is built once with the env kwargs."""
+    without the ``train`` or ``sweep`` extra. The hyperparameters of every (algorithm, env) are
+    looked up in the shipped yml here, and every (env, controller) is built once with the env
+    kwargs."""
     import gymnasium as gym
 
     from drrac_gym.agents.arguments import TRAINABLE_ALGOS
@@ -62,7 +69,7 @@ def validate(config: SweepConfig) -> None:
     from drrac_gym.control import LAW_NAMES
     from drrac_gym.evaluation import EvaluationError, parse_env_kwargs
 
-    _require_train()
+    _require_extras()
     for name, values, allowed in (("--controller", config.controllers, LAW_NAMES),
                                   ("--algo", config.algos, TRAINABLE_ALGOS),
                                   ("--baselines", config.baselines, tuple(BASELINES))):
