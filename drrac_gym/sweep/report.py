@@ -1,8 +1,8 @@
 """The outputs of a sweep, regenerated from its runs folder alone (:func:`aggregate`):
 ``runs.csv`` (one row per run), ``aggregate.json`` (the rows of
 :func:`~drrac_gym.sweep.stats.aggregate_rows`), ``improvement.json`` (the rows of
-:func:`~drrac_gym.sweep.stats.improvement_rows`), ``aggregate.md`` (their tables, the cost and
-the failed runs) and the figures of :mod:`drrac_gym.sweep.figures`.
+:func:`~drrac_gym.sweep.stats.improvement_rows`), ``aggregate.md`` (their tables, the cost, the
+failed runs and the median seed of each learned cell) and the figures of :mod:`drrac_gym.sweep.figures`.
 
 Nothing in ``aggregate.json``, ``improvement.json`` or the tables depends on wall time, host or
 the order the runs finished in, so a sweep gives the same files on every backend (only the cost
@@ -16,13 +16,15 @@ import os
 from collections.abc import Sequence
 from typing import Any
 
+import numpy as np
+
 from drrac_gym.errors import MissingExtraError
 from drrac_gym.sweep.figures import write_figures
 from drrac_gym.sweep.spec import env_name
 from drrac_gym.sweep.stats import AGGREGATE_METRICS, aggregate_rows, improvement_rows
 from drrac_gym.sweep.store import collect, write_runs_csv
 
-__all__ = ["aggregate", "markdown"]
+__all__ = ["aggregate", "markdown", "median_seeds"]
 
 
 def _interval(low: float | None, high: float | None) -> str:
@@ -42,6 +44,29 @@ def _cost(out: str, results: Sequence[dict[str, Any]]) -> list[str]:
         lines += [f"- `{os.path.relpath(r['folder'], out)}`: {r.get('error')}" for r in failed]
         lines.append("")
     return lines
+
+
+def median_seeds(results: Sequence[dict[str, Any]], metric: str = "return",
+                 ) -> list[dict[str, Any]]:
+    """Per learned cell, the run whose score (mean ``metric`` over its held-out episodes) is the
+    median of the cell's (the lower of the two middle ones for an even count): ``env``,
+    ``controller``, ``policy``, ``seed``, ``score``, ``folder`` — the policy to ship as the
+    cell's typical one."""
+    from drrac_gym.sweep.stats import cells, episode_matrix
+
+    out = []
+    for (env, controller, policy), runs in cells(results).items():
+        if runs[0]["spec"].get("algo") is None:
+            continue
+        values, episodes = episode_matrix(runs, metric)
+        if not episodes:
+            continue
+        scores = values.mean(axis=1)
+        k = int(np.argsort(scores, kind="stable")[(len(runs) - 1) // 2])
+        out.append({"env": env, "controller": controller, "policy": policy,
+                    "seed": runs[k]["spec"]["seed"], "score": float(scores[k]),
+                    "folder": runs[k]["folder"]})
+    return out
 
 
 def markdown(rows: Sequence[dict[str, Any]], improvements: Sequence[dict[str, Any]],
@@ -81,6 +106,15 @@ def markdown(rows: Sequence[dict[str, Any]], improvements: Sequence[dict[str, An
                       "held-out episodes (an interval excluding 0.5 is a significant difference):"),
                       "", tabulate(table, headers=("controller", "policy", "baseline", *heads),
                                    tablefmt="github", disable_numparse=True), ""]
+    medians = median_seeds(results)
+    if medians:
+        table = [(env_name(m["env"]), m["controller"], m["policy"], m["seed"], f"{m['score']:.4g}",
+                  f"`{os.path.relpath(m['folder'], out)}`") for m in medians]
+        lines += ["## Median seeds", "", ("The run of each learned cell whose mean held-out "
+                  "return is the cell's median (the lower middle one for an even count):"), "",
+                  tabulate(table, headers=("env", "controller", "policy", "seed", "return",
+                                           "folder"), tablefmt="github", disable_numparse=True),
+                  ""]
     return "\n".join(lines)
 
 

@@ -102,3 +102,13 @@ def test_seeds_and_hyperparameters_parse():
         "n_epochs=2", "n_steps=64")
     assert hyperparams_for(["ppo:n_steps=64", "policy_kwargs=dict(a=1)"], "sac") == (
         "policy_kwargs=dict(a=1)",)
+
+
+def test_median_seed_of_a_learned_cell():
+    from drrac_gym.sweep.report import median_seeds
+
+    runs = [result("ppo", [v, v], seed=s) | {"folder": f"f{s}"}
+            for s, v in ((0, 3.0), (1, 1.0), (2, 2.0), (3, 4.0))]
+    base = result("goal", [0.0, 0.0], learned=False) | {"folder": "g"}
+    assert [(m["seed"], m["score"]) for m in median_seeds([base, *runs[:3]])] == [(2, 2.0)]
+    assert [m["seed"] for m in median_seeds([base, *runs])] == [2]  # lower middle of 1, 2, 3, 4
