@@ -1,4 +1,4 @@
-"""The ``drrac-gym`` command: ``list``, ``reproduce``, ``evaluate`` and ``train``."""
+"""The ``drrac-gym`` command: ``list``, ``reproduce``, ``evaluate``, ``train`` and ``sweep``."""
 
 from __future__ import annotations
 
@@ -83,6 +83,11 @@ def _add_evaluate(sub: argparse._SubParsersAction) -> None:
     ev.add_argument("--seed", type=int, default=0, help="episode i uses reset seed SEED + i")
     ev.add_argument("--workers", type=int, default=1,
                     help="worker processes (at most the CPU cores; the results do not depend on it)")
+    ev.add_argument("--backend", default="local",
+                    help="local (default: --workers processes) or ray (every episode a Ray task; "
+                    "the results do not depend on it)")
+    ev.add_argument("--address", default=None,
+                    help="Ray cluster to join (with --backend ray; default: a local instance)")
     ev.add_argument("--out", default="out/evaluate", help="output directory")
     ev.add_argument("--env-kwargs", nargs="*", default=[], metavar="K=V",
                     help="env constructor kwargs (Python literals)")
@@ -120,6 +125,27 @@ def _add_train(sub: argparse._SubParsersAction) -> None:
     tr.set_defaults(run=run)
 
 
+def _add_sweep(sub: argparse._SubParsersAction) -> None:
+    """``drrac-gym sweep``: :mod:`drrac_gym.sweep`, imported only when the command runs."""
+    from drrac_gym.sweep.command import add_arguments as add_sweep_arguments
+
+    def run(args: argparse.Namespace) -> int:
+        from drrac_gym.sweep.command import run_cli
+
+        return run_cli(args)
+
+    sw = sub.add_parser(
+        "sweep", help="train many seeds × envs × controllers × algorithms (local or Ray), "
+        "evaluate on held-out seeds, rliable statistics",
+        description="One training run per (env, controller, algo, seed), then its evaluation on "
+        "held-out reset seeds with the scripted baselines; resumable. Writes OUT/runs/, runs.csv, "
+        "aggregate.json, improvement.json, aggregate.md and figures.",
+    )
+    sw.__class__ = _OneLineErrorParser
+    add_sweep_arguments(sw)
+    sw.set_defaults(run=run)
+
+
 def build_parser() -> argparse.ArgumentParser:
     parser = argparse.ArgumentParser(prog="drrac-gym", description=__doc__)
     sub = parser.add_subparsers(dest="command", required=True)
@@ -135,6 +161,7 @@ def build_parser() -> argparse.ArgumentParser:
     rep.set_defaults(run=_reproduce)
     _add_evaluate(sub)
     _add_train(sub)
+    _add_sweep(sub)
     return parser
 
 
