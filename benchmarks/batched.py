@@ -28,10 +28,11 @@ from collections.abc import Sequence
 import gymnasium as gym
 import mujoco
 import numpy as np
-from bench import CONFIGS, SWITCH, Timer, Workload
 from tabulate import tabulate
 
 import drrac_gym  # noqa: F401 (registers the envs)
+
+from bench import CONFIGS, SWITCH, Timer, Workload
 
 CHUNKS = 5
 

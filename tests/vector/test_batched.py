@@ -43,6 +43,20 @@ def same(a, b, where=""):
         assert type(a) is type(b) and a == b, (where, a, b)
 
 
+#: Added to infos by rl-zoo3's replacement of Gymnasium's TimeLimit, once rl_zoo3 is imported in
+#: the test session (tests/agents): not part of the env's info.
+ZOO_KEYS = ("TimeLimit.truncated", "_TimeLimit.truncated")
+
+
+def without_zoo_keys(value):
+    """``value`` (a step or reset result) with :data:`ZOO_KEYS` removed from its infos."""
+    if isinstance(value, dict):
+        return {k: without_zoo_keys(v) for k, v in value.items() if k not in ZOO_KEYS}
+    if isinstance(value, tuple):
+        return tuple(without_zoo_keys(v) for v in value)
+    return value
+
+
 def actions(space, steps, seed=1):
     rng = np.random.default_rng(seed)
     return [rng.uniform(-1.0, 1.0, space.shape) for _ in range(steps)]
@@ -95,10 +109,10 @@ def test_same_as_sync_vector_env_with_episode_metrics(env_id, mode):
     venv = make_vec(env_id, record_ticks=True, autoreset_mode=mode)
     sync = gym.make_vec(env_id, num_envs=3, vectorization_mode="sync", wrappers=[EpisodeMetrics],
                         vector_kwargs={"autoreset_mode": mode})
-    same(venv.reset(seed=3), sync.reset(seed=3))
+    same(venv.reset(seed=3), without_zoo_keys(sync.reset(seed=3)))
     ended = 0
     for t, a in enumerate(actions(venv.action_space, gym.spec(env_id).max_episode_steps + 10)):
-        out, ref = venv.step(a), sync.step(a)
+        out, ref = venv.step(a), without_zoo_keys(sync.step(a))
         same(out, ref, f"step {t}")
         infos = out[4].get("final_info", {}) if mode == AutoresetMode.SAME_STEP else out[4]
         ended += int(np.count_nonzero(infos.get("_episode_metrics", [])))
