@@ -127,11 +127,6 @@ class ArmVectorEnv(VectorEnv, EzPickle):
     def num_threads(self) -> int:
         return self.controller.num_threads
 
-    @property
-    def unwrapped_envs(self) -> list[ArmEnv]:
-        """The sub-envs (for reading their state; stepping them alone would desynchronise)."""
-        return self.envs
-
     def reset(self, *, seed: int | list[int | None] | None = None,
               options: dict[str, Any] | None = None) -> tuple[Any, dict[str, Any]]:
         obs, infos = self.reset_per_env(seed=seed, options=options)
