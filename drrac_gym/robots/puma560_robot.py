@@ -47,6 +47,9 @@ GOAL_LIMIT_MARGIN = np.deg2rad(5.0)
 #: by the user, from which no way stays inside) the next candidate is taken as it is.
 GOAL_MARGIN = 0.02
 GOAL_TRIES = 1000
+#: The way also goes on to the goal's nearest point this far (m) inside the kinematic set, where
+#: the ``goal`` policy's arm ends (on the boundary itself the IK is singular).
+GOAL_BOUNDARY = 1e-3
 #: Half-size (m) of the ``"absolute"`` position box, a cube centred at the shoulder.
 BOX_HALF = 1.1
 
@@ -206,12 +209,15 @@ _WORKSPACE = kin.Puma560WristWorkspace()
 
 def _way(q0: np.ndarray, goal: np.ndarray) -> list[np.ndarray]:
     """The wrist-centre corners of the way from q0 to the goal's nearest point kept
-    :data:`GOAL_MARGIN` inside the kinematic set: start, [detour waypoint round the cylinder,]
-    target."""
+    :data:`GOAL_MARGIN` inside the kinematic set (where the scripted baselines end), and on to the
+    nearest point :data:`GOAL_BOUNDARY` inside (where ``goal`` ends): start, [detour waypoint
+    round the cylinder,] target[, boundary point]."""
     start = kin.wrist_centre(q0[:3])
     target = _WORKSPACE.project_inside(goal, GOAL_MARGIN)
     waypoint = _WORKSPACE.detour_waypoint(start, target, GOAL_MARGIN)
-    return [start, target] if waypoint is None else [start, waypoint, target]
+    boundary = _WORKSPACE.project_inside(goal, GOAL_BOUNDARY)
+    way = [start, target] if waypoint is None else [start, waypoint, target]
+    return way if np.array_equal(boundary, target) else [*way, boundary]
 
 
 @functools.cache

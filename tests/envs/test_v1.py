@@ -61,6 +61,26 @@ def test_puma_v1_goals_are_reached_on_the_start_branch_within_the_limits(env_id)
         assert (info["optimal_distance"] == 0.0) == reachable
 
 
+def test_puma_v1_goal_policy_end_point_is_inside_the_joint_limits():
+    """Where ``goal`` ends, 1 mm inside the kinematic set at the goal's nearest point, joints 1–3
+    on the start's branch are 5° inside their limits (a stretched arm with joint 2 at its stop
+    would otherwise be the task's doing, not the controller's)."""
+    from drrac_gym.robots import puma560 as kin
+    from drrac_gym.robots import puma560_robot as pr
+    from drrac_gym.robots.puma560_limits import branch_of
+    from drrac_gym.robots.puma560_params import QLIM
+
+    env = gym.make("drrac_gym/Puma560Position-v1", unreachable_fraction=1.0)
+    for seed in range(12):
+        _, info = env.reset(seed=seed)
+        q0 = env.unwrapped.data.qpos.copy()
+        end = pr._WORKSPACE.project_inside(info["goal"][:3], pr.GOAL_BOUNDARY)
+        q = kin.ik_wrist_centre(end, *branch_of(q0))
+        lo, hi = QLIM[:3, 0] + pr.GOAL_LIMIT_MARGIN, QLIM[:3, 1] - pr.GOAL_LIMIT_MARGIN
+        wrapped = lo + np.mod(q - lo, 2 * np.pi)  # the turn of joint 1 nearest the limits' range
+        assert np.all(wrapped <= hi + 1e-9), (seed, np.rad2deg(q))
+
+
 def test_pose_v1_orientation_rows_run_at_the_stated_gains_by_default():
     """v1 defaults to e_o = θu (see test_puma560_env's step-response test); v0 keeps sin(θ/2)."""
     assert gym.make("drrac_gym/Puma560Pose-v1").unwrapped.task.space.form == "theta"
