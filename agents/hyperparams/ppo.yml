@@ -26,10 +26,18 @@ drrac_gym/Puma560Pose-v0: &ppo_puma560pose
 drrac_gym/MJCFArm-v0:
   <<: *ppo
 
-# The v1 envs start from their v0 settings.
-drrac_gym/TwoLink-v1:
+# The v1 envs: 16 envs stepped together in the batched vector env (`--n-envs 16`, the sweep's
+# default), 64 steps each per rollout: 1,024 samples per update, the v0 rollout's 512 × 4 halved so
+# that a 1e5-step run makes ~100 updates rather than 12 (n_steps=512 with 16 envs); the network
+# starts near zero (ortho_init, 0.01 gain on the action head), so in action_mode="goal_offset" the
+# untrained policy commands about the goal.
+drrac_gym/TwoLink-v1: &ppo_v1
   <<: *ppo
+  n_envs: 16
+  n_steps: 64
+  batch_size: 256
+  policy_kwargs: "dict(log_std_init=-1.0, ortho_init=True, activation_fn=nn.ReLU, net_arch=dict(pi=[128, 128], vf=[128, 128]))"
 drrac_gym/Puma560Position-v1:
-  <<: *ppo_puma560position
+  <<: *ppo_v1
 drrac_gym/Puma560Pose-v1:
   <<: *ppo_puma560pose

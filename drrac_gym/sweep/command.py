@@ -56,6 +56,12 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
     parser.add_argument("--aggregate-only", action="store_true",
                         help="only regenerate runs.csv, aggregate.json/md and the figures from "
                         "OUT/runs")
+    parser.add_argument("--readme", default=None, metavar="PATH",
+                        help="also rewrite the Learned vs scripted block of PATH (README.md) "
+                        "from the outputs")
+    parser.add_argument("--ship", default=None, metavar="DIR",
+                        help="also copy each learned cell's median seed (model, statistics, "
+                        "manifest) into DIR (agents/pretrained)")
     parser.add_argument("--quiet", action="store_true", help="no line per finished run")
 
 
@@ -94,17 +100,48 @@ def run_cli(args: argparse.Namespace) -> int:
                 print(f"drrac-gym sweep: error: --aggregate-only: no runs folder in {args.out!r}",
                       file=sys.stderr)
                 return 2
-            paths = aggregate(args.out, reps=args.reps)
-            print(f"wrote {', '.join(paths)}")
+            _check_publish(args)
+            print(f"wrote {', '.join(aggregate(args.out, reps=args.reps) + _publish(args))}")
             return 0
+        _check_publish(args)
         result = sweep(config_from_args(args), args.out, backend=args.backend,
                        workers=args.workers, address=args.address, reps=args.reps,
                        quiet=args.quiet)
+        paths = result["paths"] + _publish(args)
     except DrracGymError as err:
         print(f"drrac-gym sweep: error: {' '.join(str(err).split())}", file=sys.stderr)
         return 2
     print(f"{result['runs']} runs: {result['ran']} ran, {result['skipped']} already finished, "
           f"{len(result['failed'])} failed" + (f" ({', '.join(result['failed'])})"
                                                if result["failed"] else ""))
-    print(f"wrote {', '.join(result['paths'])}")
+    print(f"wrote {', '.join(paths)}")
     return 1 if result["failed"] else 0
+
+
+def _check_publish(args: argparse.Namespace) -> None:
+    """Refuse a --readme without the markers or a --ship that is not a folder before any run."""
+    import os
+    from pathlib import Path
+
+    from drrac_gym.errors import InvalidArgumentError
+    from drrac_gym.sweep.publish import BEGIN, END
+
+    if args.readme is not None:
+        text = Path(args.readme).read_text() if os.path.isfile(args.readme) else ""
+        if BEGIN not in text or END not in text:
+            raise InvalidArgumentError(f"--readme: {args.readme!r} is not a file with a {BEGIN} "
+                                       f"… {END} block")
+    if args.ship is not None and not os.path.isdir(args.ship):
+        raise InvalidArgumentError(f"--ship: {args.ship!r} is not a folder")
+
+
+def _publish(args: argparse.Namespace) -> list[str]:
+    from drrac_gym.sweep.publish import readme_section, ship_median_seeds, update_readme
+
+    paths = []
+    if args.readme is not None:
+        update_readme(args.readme, readme_section(args.out))
+        paths.append(args.readme)
+    if args.ship is not None:
+        paths += ship_median_seeds(args.out, args.ship)
+    return paths

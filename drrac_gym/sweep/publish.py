@@ -1,0 +1,137 @@
+"""A finished sweep made public: the README's *Learned vs scripted* section
+(:func:`readme_section`, written between its markers by :func:`update_readme`) and each learned
+cell's median seed copied into the pretrained folder (:func:`ship_median_seeds`).
+
+Both read only the sweep's folder (``aggregate.json``, ``improvement.json``, ``runs``), so
+``drrac-gym sweep --aggregate-only --out docs/learned --readme README.md --ship agents/pretrained``
+regenerates them from the committed results.
+"""
+
+from __future__ import annotations
+
+import json
+import os
+import shutil
+from collections.abc import Sequence
+from typing import Any
+
+from drrac_gym.errors import InvalidArgumentError
+from drrac_gym.sweep.report import median_seeds
+from drrac_gym.sweep.spec import env_name
+from drrac_gym.sweep.store import collect
+
+__all__ = ["BEGIN", "END", "readme_section", "ship_median_seeds", "update_readme", "verdict"]
+
+BEGIN = "<!-- learned-vs-scripted:begin -->"
+END = "<!-- learned-vs-scripted:end -->"
+#: The metrics of the README's tables (the full set is in ``aggregate.md``).
+SHOWN = ("return", "fluctuation_count", "self_motion")
+COMPARED = ("return", "fluctuation_count")
+
+
+def verdict(row: dict[str, Any]) -> str:
+    """``"better"``/``"worse"`` when the 95 % interval of the probability of improvement
+    excludes 0.5 (above/below), else ``"no difference"``; with one seed (no interval)
+    ``"1 seed"``."""
+    if row["ci_low"] is None:
+        return "1 seed"
+    if row["ci_low"] > 0.5:
+        return "better"
+    return "worse" if row["ci_high"] < 0.5 else "no difference"
+
+
+def _cell(row: dict[str, Any]) -> str:
+    text = f"{row['iqm']:.3g}"
+    return text if row["ci_low"] is None else f"{text} [{row['ci_low']:.3g}, {row['ci_high']:.3g}]"
+
+
+def _cost(results: Sequence[dict[str, Any]]) -> str:
+    ok = [r for r in results if r.get("status") == "ok"]
+    learned = [r for r in ok if r["spec"].get("algo")]
+    cpu_h = sum(float(r.get("wall_s") or 0.0) for r in results) / 3600
+    steps = sum(int(r.get("timesteps") or 0) for r in learned)
+    return (f"{len(learned)} training runs ({steps:,} env steps) and {len(ok) - len(learned)} "
+            f"baseline evaluations, {cpu_h:.2f} CPU hours (each run on one CPU).")
+
+
+def readme_section(out: str) -> str:
+    """The Markdown between :data:`BEGIN` and :data:`END`: per env, IQM [95 % interval] of
+    :data:`SHOWN` per controller × policy, and per learned cell its :func:`verdict` against each
+    scripted baseline on :data:`COMPARED`, with the probability of improvement."""
+    from tabulate import tabulate
+
+    with open(os.path.join(out, "aggregate.json")) as f:
+        rows = json.load(f)
+    with open(os.path.join(out, "improvement.json")) as f:
+        improvements = json.load(f)
+    rel = out.rstrip("/")
+    lines = [BEGIN, "",
+             (f"Generated from `{rel}/` by `drrac-gym sweep --aggregate-only --out {rel} --readme "
+              "README.md`; do not edit by hand. Learned cells: IQM over the training seeds of "
+              "each seed's mean over the held-out episodes, with its stratified-bootstrap 95 % "
+              "interval; scripted baselines: one deterministic run, interval over the episodes. "
+              "A learned policy is *better* or *worse* than a baseline when the 95 % interval of "
+              "the probability of improvement (paired on the held-out episodes) excludes 0.5."),
+             "", f"Cost: {_cost(collect(out))}", ""]
+    for env in dict.fromkeys(r["env"] for r in rows):
+        cells: dict[tuple[str, str], dict[str, Any]] = {}
+        for r in rows:
+            if r["env"] == env and r["metric"] in SHOWN:
+                cells.setdefault((r["controller"], r["policy"]), {"n": r["n_seeds"]})[
+                    r["metric"]] = _cell(r)
+        table = [(c, p, v["n"], *[v.get(m, "–") for m in SHOWN]) for (c, p), v in cells.items()]
+        lines += [f"**{env_name(env)}**", "",
+                  tabulate(table, headers=("controller", "policy", "seeds", *SHOWN),
+                           tablefmt="github", disable_numparse=True), ""]
+        pairs: dict[tuple[str, str], dict[str, str]] = {}
+        for r in improvements:
+            if r["env"] == env and r["metric"] in COMPARED:
+                pairs.setdefault((r["controller"], r["policy"]), {})[
+                    f"{r['metric']} vs {r['baseline']}"] = f"{verdict(r)} ({r['probability']:.2f})"
+        if pairs:
+            heads = list(dict.fromkeys(h for v in pairs.values() for h in v))
+            table = [(c, p, *[v.get(h, "–") for h in heads]) for (c, p), v in pairs.items()]
+            lines += [tabulate(table, headers=("controller", "learned", *heads),
+                               tablefmt="github", disable_numparse=True), ""]
+    return "\n".join([*lines, END])
+
+
+def update_readme(path: str, section: str) -> None:
+    """Replace the text from :data:`BEGIN` to :data:`END` in ``path`` by ``section``."""
+    with open(path) as f:
+        text = f.read()
+    start, stop = text.find(BEGIN), text.find(END)
+    if start < 0 or stop < start:
+        raise InvalidArgumentError(f"--readme: {path!r} has no {BEGIN} … {END} block to replace")
+    with open(path, "w") as f:
+        f.write(text[:start] + section + text[stop + len(END):])
+
+
+def ship_median_seeds(out: str, dest: str) -> list[str]:
+    """Copy each learned cell's median seed (:func:`~drrac_gym.sweep.report.median_seeds`) into
+    ``dest`` as ``<algo>_<env>_<controller>.zip`` with its ``_vecnormalize.pkl`` and its
+    manifest (``.json``), the manifest gaining ``sweep``: the folder, the cell's seeds, the seed
+    shipped and its mean held-out return. Returns the paths written."""
+    results = collect(out)
+    written = []
+    for m in median_seeds(results):
+        stem = os.path.join(dest, f"{m['policy']}_{env_name(m['env'])}_{m['controller']}")
+        seeds = sorted(r["spec"]["seed"] for r in results if r.get("status") == "ok"
+                       and (r["spec"]["env"], r["spec"]["controller"], r["spec"].get("algo"))
+                       == (m["env"], m["controller"], m["policy"]))
+        shutil.copyfile(os.path.join(m["folder"], "model.zip"), f"{stem}.zip")
+        written.append(f"{stem}.zip")
+        stats = os.path.join(m["folder"], "model_vecnormalize.pkl")
+        if os.path.isfile(stats):
+            shutil.copyfile(stats, f"{stem}_vecnormalize.pkl")
+            written.append(f"{stem}_vecnormalize.pkl")
+        with open(os.path.join(m["folder"], "manifest.json")) as f:
+            manifest = json.load(f)
+        manifest["sweep"] = {"folder": os.path.relpath(m["folder"], out), "seeds": seeds,
+                             "shipped_seed": m["seed"], "selection": "median held-out return",
+                             "mean_return": m["score"]}
+        with open(f"{stem}.json", "w") as f:
+            json.dump(manifest, f, indent=1)
+            f.write("\n")
+        written.append(f"{stem}.json")
+    return written
