@@ -107,11 +107,25 @@ def update_readme(path: str, section: str) -> None:
         f.write(text[:start] + section + text[stop + len(END):])
 
 
+def _evaluation(run: dict[str, Any]) -> dict[str, Any]:
+    """A manifest's ``evaluation`` (as ``drrac-gym train --final-eval-episodes`` writes it) from
+    the sweep's held-out episodes of ``run``."""
+    from drrac_gym.evaluation import summarize
+
+    spec = run["spec"]
+    rows = [{**e, "env": spec["env"], "controller": spec["controller"]} for e in run["episodes"]]
+    stats = summarize(rows)["summary"]
+    return {"episodes": len(rows), "seed": spec["eval_seed"],
+            "summary": {r["metric"]: {k: r[k] for k in ("n", "mean", "ci_low", "ci_high")}
+                        for r in stats}}
+
+
 def ship_median_seeds(out: str, dest: str) -> list[str]:
     """Copy each learned cell's median seed (:func:`~drrac_gym.sweep.report.median_seeds`) into
     ``dest`` as ``<algo>_<env>_<controller>.zip`` with its ``_vecnormalize.pkl`` and its
-    manifest (``.json``), the manifest gaining ``sweep``: the folder, the cell's seeds, the seed
-    shipped and its mean held-out return. Returns the paths written."""
+    manifest (``.json``), the manifest gaining ``evaluation`` (the sweep's held-out episodes)
+    and ``sweep``: the folder, the cell's seeds, the seed shipped and its mean held-out return.
+    Returns the paths written."""
     results = collect(out)
     written = []
     for m in median_seeds(results):
@@ -127,6 +141,8 @@ def ship_median_seeds(out: str, dest: str) -> list[str]:
             written.append(f"{stem}_vecnormalize.pkl")
         with open(os.path.join(m["folder"], "manifest.json")) as f:
             manifest = json.load(f)
+        run = next(r for r in results if r["folder"] == m["folder"])
+        manifest["evaluation"] = _evaluation(run)
         manifest["sweep"] = {"folder": os.path.relpath(m["folder"], out), "seeds": seeds,
                              "shipped_seed": m["seed"], "selection": "median held-out return",
                              "mean_return": m["score"]}

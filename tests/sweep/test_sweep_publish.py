@@ -62,6 +62,8 @@ def test_shipped_policy_is_the_median_seed_and_reproduces_its_sweep_rows(local_s
         manifest = json.loads((dest / f"{policy}_TwoLink-v1_{controller}.json").read_text())
         assert manifest["seed"] == m["seed"] == manifest["sweep"]["shipped_seed"]
         assert manifest["sweep"]["seeds"] == [0, 1]
+        assert manifest["evaluation"]["summary"]["return"]["mean"] == pytest.approx(m["score"])
+        assert manifest["evaluation"]["episodes"] == 3
         rows = evaluate(EvalConfig(
             env_id="drrac_gym/TwoLink-v1", controllers=(controller,),
             policies=(f"{policy}={policy}:{dest / f'{policy}_TwoLink-v1_{controller}.zip'}",),
