@@ -130,7 +130,7 @@ def test_two_models_of_one_name_need_labels_and_labels_name_them(tmp_path, capsy
 def test_an_unknown_pretrained_name_lists_the_shipped_ones(tmp_path, capsys):
     assert evaluate(tmp_path, "--policy", "pretrained:sac_nope") == 2
     line = one_line_error(capsys)
-    assert "no pretrained policy 'sac_nope'; shipped: sac_Puma560Position-v1_darac" in line
+    assert "no pretrained policy 'sac_nope'; shipped: ppo_Puma560Position-v1_darac" in line
     assert line.endswith("(drrac-gym list shows them)")
 
 

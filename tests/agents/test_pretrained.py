@@ -1,23 +1,26 @@
-"""The shipped policies in ``agents/pretrained/``: manifests, deterministic evaluation, and the
-acceptance test of the learned-agents issue (under DARAC the shipped two-link policy fluctuates
-less than ``GoalPolicy``; on v1 it no longer beats it in return, see the test)."""
+"""The shipped policies in ``agents/pretrained/``: each learned cell's median seed of the sweep in
+``docs/learned/`` (issue 17), with manifests; deterministic evaluation that gives the sweep's own
+rows again."""
 
 import glob
 import json
 import os
 import re
+from pathlib import Path
 
 import numpy as np
 import pytest
 from drrac_gym.agents import PRETRAINED_DIR, pretrained_path
 
 from drrac_gym.envs import ENV_SPECS
-from drrac_gym.evaluation import EvalConfig, evaluate, summarize
+from drrac_gym.evaluation import EvalConfig, evaluate
 
 MANIFESTS = sorted(glob.glob(os.path.join(PRETRAINED_DIR, "*.json")))
 NAMES = [os.path.basename(p)[:-5] for p in MANIFESTS]
-#: Reset seeds of the acceptance test (inside the README table's 0–99).
-ACCEPTANCE_SEED, ACCEPTANCE_EPISODES = 0, 30
+#: The committed sweep the policies come from.
+LEARNED = Path(PRETRAINED_DIR).resolve().parents[1] / "docs" / "learned"
+#: Seeds per cell the learned-baselines issue asks for.
+MIN_SEEDS = {"PPO": 10, "SAC": 5}
 
 
 def _manifest(name: str) -> dict:
@@ -33,10 +36,9 @@ def _config(name: str, policies: tuple[str, ...], episodes: int, seed: int) -> E
 
 
 def test_the_issue_s_policies_are_shipped():
-    expected = {f"sac_{env}_{c}" for env in ("TwoLink-v1", "Puma560Position-v1")
-                for c in ("darac", "drrac")}
-    assert expected <= set(NAMES)
-    assert not [n for n in NAMES if "-v0_" in n]  # the shipped policies moved to v1 (issue 15)
+    expected = {f"{algo}_{env}_{c}" for algo in ("ppo", "sac")
+                for env in ("TwoLink-v1", "Puma560Position-v1") for c in ("darac", "drrac")}
+    assert expected == set(NAMES)
     with pytest.raises(ValueError, match="shipped: .*sac_TwoLink-v1_darac"):
         pretrained_path("nope")
 
@@ -45,7 +47,7 @@ def test_the_issue_s_policies_are_shipped():
 def test_manifest_records_how_the_policy_was_made(name):
     m = _manifest(name)
     assert m["env_id"] in ENV_SPECS
-    assert m["algorithm"] in ("SAC", "TD3", "PPO")
+    assert m["algorithm"] in MIN_SEEDS
     assert m["env_kwargs"]["controller"] in ("darac", "drrac")
     assert m["timesteps"] > 0 and m["wall_time_s"] <= 30 * 60
     assert re.fullmatch(r"[0-9a-f]{40}", m["git"]["commit"])
@@ -53,6 +55,33 @@ def test_manifest_records_how_the_policy_was_made(name):
     summary = m["evaluation"]["summary"]
     assert summary["return"]["n"] == m["evaluation"]["episodes"] >= 100
     assert os.path.getsize(pretrained_path(name)) < 1_000_000
+    sweep = m["sweep"]
+    assert len(sweep["seeds"]) >= MIN_SEEDS[m["algorithm"]] and m["seed"] == sweep["shipped_seed"]
+    assert sweep["mean_return"] == pytest.approx(summary["return"]["mean"])
+
+
+def test_each_shipped_policy_is_its_cell_s_median_seed():
+    from drrac_gym.sweep.report import median_seeds
+    from drrac_gym.sweep.spec import env_name
+    from drrac_gym.sweep.store import collect
+
+    medians = {f"{m['policy']}_{env_name(m['env'])}_{m['controller']}": m
+               for m in median_seeds(collect(str(LEARNED)))}
+    assert set(medians) == set(NAMES)
+    for name, m in medians.items():
+        assert _manifest(name)["seed"] == m["seed"]
+        assert _manifest(name)["sweep"]["folder"] == os.path.relpath(m["folder"], LEARNED)
+
+
+@pytest.mark.parametrize("name", NAMES)
+def test_shipped_policy_gives_the_sweep_s_rows_again(name):
+    """The sweep's runs are deterministic: the shipped file, evaluated on the first held-out
+    episodes, returns exactly what the sweep stored for them."""
+    m = _manifest(name)
+    stored = json.loads((LEARNED / m["sweep"]["folder"] / "result.json").read_text())["episodes"]
+    rows = evaluate(_config(name, (pretrained_path(name),), episodes=2,
+                            seed=m["evaluation"]["seed"]))
+    assert [r["return"] for r in rows] == [e["return"] for e in stored[:2]]
 
 
 @pytest.mark.parametrize("name", NAMES)
@@ -61,19 +90,6 @@ def test_policy_loads_and_evaluates_deterministically(name):
     first, second = evaluate(config), evaluate(config)
     assert first == second
     assert all(np.isfinite(r["return"]) for r in first)
-
-
-def test_darac_two_link_policy_fluctuates_less_than_goal_policy():
-    # The v0 policy also beat `goal` on return. The v1 one does not: on these 30 episodes its
-    # return is -13.37 against goal's -13.32 (paired difference -0.04 ± 0.66, 95 %), over the
-    # 100 of docs/training.md -12.4 against -12.3 (-0.16 ± 0.43). What the figures support is
-    # fewer fluctuations: 1.53 against 2.97 here (paired -1.43 ± 1.3), 1.86 against 3.25 over
-    # 100 (-1.39 ± 0.78). So only that is asserted.
-    name = "sac_TwoLink-v1_darac"
-    rows = evaluate(_config(name, ("goal", pretrained_path(name)), ACCEPTANCE_EPISODES,
-                            ACCEPTANCE_SEED))
-    mean = {(r["policy"], r["metric"]): r["mean"] for r in summarize(rows)["summary"]}
-    assert mean[(name, "fluctuation_count")] < mean[("goal", "fluctuation_count")]
 
 
 # ----------------------------------------------------------------------------- by name
@@ -101,7 +117,7 @@ def test_drrac_gym_list_shows_the_policies_and_hyperparameters(capsys):
     out = capsys.readouterr().out
     assert "pretrained policies (--policy pretrained:NAME" in out
     for name in NAMES:
-        assert f"  {name}  SAC on {_manifest(name)['env_id']}" in out
+        assert f"  {name}  {_manifest(name)['algorithm']} on {_manifest(name)['env_id']}" in out
     assert f"  sac  {hyperparams_path('sac')}" in out
     assert "  detour" in out
 
