@@ -16,7 +16,7 @@ from collections.abc import Sequence
 from typing import Any
 
 from drrac_gym.errors import InvalidArgumentError
-from drrac_gym.sweep.report import median_seeds
+from drrac_gym.sweep.report import median_seeds, sweep_cost
 from drrac_gym.sweep.spec import env_name
 from drrac_gym.sweep.store import collect
 
@@ -46,12 +46,10 @@ def _cell(row: dict[str, Any]) -> str:
 
 
 def _cost(results: Sequence[dict[str, Any]]) -> str:
-    ok = [r for r in results if r.get("status") == "ok"]
-    learned = [r for r in ok if r["spec"].get("algo")]
-    cpu_h = sum(float(r.get("wall_s") or 0.0) for r in results) / 3600
-    steps = sum(int(r.get("timesteps") or 0) for r in learned)
-    return (f"{len(learned)} training runs ({steps:,} env steps) and {len(ok) - len(learned)} "
-            f"baseline evaluations, {cpu_h:.2f} CPU hours (each run on one CPU).")
+    cost = sweep_cost(results)
+    return (f"{cost.learned} training runs ({cost.steps:,} env steps) and "
+            f"{len(cost.ok) - cost.learned} baseline evaluations, {cost.hours:.2f} CPU hours "
+            "(each run on one CPU).")
 
 
 def readme_section(out: str) -> str:

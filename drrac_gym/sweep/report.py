@@ -14,7 +14,7 @@ from __future__ import annotations
 import json
 import os
 from collections.abc import Sequence
-from typing import Any
+from typing import Any, NamedTuple
 
 import numpy as np
 
@@ -24,20 +24,37 @@ from drrac_gym.sweep.spec import env_name
 from drrac_gym.sweep.stats import AGGREGATE_METRICS, aggregate_rows, improvement_rows
 from drrac_gym.sweep.store import collect, write_runs_csv
 
-__all__ = ["aggregate", "markdown", "median_seeds"]
+__all__ = ["SweepCost", "aggregate", "markdown", "median_seeds", "sweep_cost"]
 
 
 def _interval(low: float | None, high: float | None) -> str:
     return "" if low is None else f" [{low:.3g}, {high:.3g}]"
 
 
-def _cost(out: str, results: Sequence[dict[str, Any]]) -> list[str]:
+class SweepCost(NamedTuple):
+    """What a sweep's stored runs cost: finished and failed results, training runs among the
+    finished, training steps, and run hours (the sum of the runs' wall times, each on one CPU)."""
+
+    ok: list[dict[str, Any]]
+    failed: list[dict[str, Any]]
+    learned: int
+    steps: int
+    hours: float
+
+
+def sweep_cost(results: Sequence[dict[str, Any]]) -> SweepCost:
     ok = [r for r in results if r.get("status") == "ok"]
-    failed = [r for r in results if r.get("status") != "ok"]
-    wall = sum(float(r.get("wall_s") or 0.0) for r in results)
-    steps = sum(int(r.get("timesteps") or 0) for r in ok)
+    return SweepCost(ok=ok, failed=[r for r in results if r.get("status") != "ok"],
+                     learned=sum(1 for r in ok if r["spec"].get("algo")),
+                     steps=sum(int(r.get("timesteps") or 0) for r in ok),
+                     hours=sum(float(r.get("wall_s") or 0.0) for r in results) / 3600)
+
+
+def _cost(out: str, results: Sequence[dict[str, Any]]) -> list[str]:
+    cost = sweep_cost(results)
+    ok, failed, steps = cost.ok, cost.failed, cost.steps
     lines = [(f"Runs: {len(ok)} finished, {len(failed)} failed; training steps {steps:,}; "
-             f"run time {wall / 3600:.2f} CPU hours (each run on one CPU; wall time of the "
+             f"run time {cost.hours:.2f} CPU hours (each run on one CPU; wall time of the "
              "sweep is this divided by the workers)."), ""]
     if failed:
         lines += ["Failed runs:", ""]
