@@ -239,8 +239,9 @@ V1_HISTORY = V0_HISTORY + """
   closed-form IK, distance by bounded least squares), and goals are drawn so that the way to
   each goal's nearest point (2 cm inside the kinematic set, where the scripted baselines end, and
   1 mm inside, where ``goal`` ends) stays on the start's IK branch, 5° inside the limits (the
-  1 mm point added before v1's first release). The pose env's
-  default orientation error is ``"theta"`` (e_o = θu: the orientation rows at the stated K_P,
+  1 mm point added before v1's first release); the pose env's goal orientations keep the
+  wrist 5° inside its limits on the way, and a position that admits none of 20 orientations
+  is drawn again (also before v1's first release). The pose env's default orientation error is ``"theta"`` (e_o = θu: the orientation rows at the stated K_P,
   K_D; v0 keeps ``"sin_half"``)."""
 _DEFAULTS_V1 = {**_DEFAULTS, **ROBOT_V1.defaults._asdict()}
 document(Puma560PositionEnv, _DEFAULTS)

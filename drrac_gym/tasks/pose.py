@@ -20,8 +20,11 @@ from drrac_gym.tasks.position import PositionTask
 
 __all__ = ["PoseTask"]
 
-#: Orientation draws for a pose goal before one is taken as it is.
-ORIENTATION_TRIES = 1000
+#: Orientation draws per goal position; after that many refusals a new position is drawn ...
+ORIENTATION_TRIES = 20
+#: ... and after this many positions the last draw is taken as it is (a start, given by the
+#: user, from which the robot accepts no goal).
+POSITION_TRIES = 100
 #: Default rad per unit orientation action ("absolute" always maps onto |θ| ≤ π).
 DEFAULT_ROTATION_SCALE = {"absolute": np.pi, "goal_offset": np.pi / 4, "delta": 0.1}
 
@@ -80,15 +83,17 @@ class PoseTask(PositionTask):
 
     def sample_goal(self, rng: np.random.Generator, robot: Robot, unreachable_fraction: float,
                     q0: np.ndarray) -> np.ndarray:
-        """Position as :class:`PositionTask`; orientation uniform on SO(3), among those the robot
-        accepts for an episode from q0 (:meth:`Robot.accepts_orientation`; after
-        :data:`ORIENTATION_TRIES` refusals, the next draw)."""
-        position = super().sample_goal(rng, robot, unreachable_fraction, q0)
-        for _ in range(ORIENTATION_TRIES):
-            quat = rng.normal(size=4)
-            quat /= np.linalg.norm(quat)
-            if robot.accepts_orientation(q0, position, quat):
-                break
+        """Position as :class:`PositionTask`, orientation uniform on SO(3): a pose the robot accepts
+        for an episode from q0 (:meth:`Robot.accepts_orientation`). A position for which
+        :data:`ORIENTATION_TRIES` orientations are refused is drawn again (from some positions
+        almost no orientation keeps the wrist inside its limits)."""
+        for _ in range(POSITION_TRIES):
+            position = super().sample_goal(rng, robot, unreachable_fraction, q0)
+            for _ in range(ORIENTATION_TRIES):
+                quat = rng.normal(size=4)
+                quat /= np.linalg.norm(quat)
+                if robot.accepts_orientation(q0, position, quat):
+                    return np.r_[position, -quat if quat[0] < 0.0 else quat]
         return np.r_[position, -quat if quat[0] < 0.0 else quat]
 
     def observe_extra(self, x: np.ndarray, goal: np.ndarray) -> tuple[list[np.ndarray], dict[str, Any]]:

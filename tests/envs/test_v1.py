@@ -85,3 +85,14 @@ def test_pose_v1_orientation_rows_run_at_the_stated_gains_by_default():
     """v1 defaults to e_o = θu (see test_puma560_env's step-response test); v0 keeps sin(θ/2)."""
     assert gym.make("drrac_gym/Puma560Pose-v1").unwrapped.task.space.form == "theta"
     assert gym.make("drrac_gym/Puma560Pose-v0").unwrapped.task.space.form == "sin_half"
+
+
+@pytest.mark.parametrize("seed", [5058, 5218, 5238])
+def test_pose_v1_goal_orientation_is_accepted_even_where_its_first_position_admits_none(seed):
+    """From these starts the first goal position drawn admits almost no orientation that keeps
+    the wrist inside its limits on the way; the goal is then drawn again, not taken as it is."""
+    env = gym.make("drrac_gym/Puma560Pose-v1")
+    _, info = env.reset(seed=seed)
+    q0 = env.unwrapped.data.qpos.copy()
+    assert env.unwrapped.robot.accepts_orientation(q0, info["goal"][:3], info["goal"][3:])
+    env.close()
