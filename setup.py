@@ -17,6 +17,7 @@ def _mujoco_include() -> list[str]:
 
 setup(ext_modules=[
     Extension("drrac_gym.control._tick", ["drrac_gym/control/_tick.c"],
+              depends=["drrac_gym/control/_law.h"],
               include_dirs=_mujoco_include(), extra_compile_args=["-O2", "-pthread"],
               extra_link_args=["-pthread"], optional=True),
 ])

@@ -30,7 +30,8 @@ from drrac_gym.errors import InvalidArgumentError
 
 from .command import task_acceleration
 from .controller import BatchLawResult, ResolvedAccelerationController
-from .damping import LinWuDamping, as_damping
+from .command import ORIENTATION_FORMS
+from .damping import ConstantDamping, LinWuDamping, NakamuraDamping, as_damping
 from .laws import LAW_NAMES
 from .task_space import PositionSpace, TaskSpace
 
@@ -219,7 +220,7 @@ class BatchArmController:
     def _allocate(self, python_physics: bool) -> None:
         """The measurement buffer, the index maps of task rows and driven joints, and the
         kernel's arguments."""
-        from .kernel import TICK
+        from .kernel import RUN, TICK
 
         model, ts, N = self.models[0], self.task_space, len(self.datas)
         nv, nq = model.nv, model.nq
@@ -245,6 +246,7 @@ class BatchArmController:
         self._xdot_rows, self._jdq_rows = task_rows, _index(np.asarray(ts.rows) + rows)
         self._position_rows = slice(0, ts.position_dim)
         self._kernel = None if python_physics else TICK
+        self._run = None if python_physics else RUN
         self._addresses = (np.array([m._address for m in self.models], dtype=np.uint64),
                            np.array([d._address for d in self.datas], dtype=np.uint64))
         self._idle = np.zeros(N, dtype=np.uint8)
@@ -286,6 +288,37 @@ class BatchArmController:
                      self.num_threads)
 
     # ------------------------------------------------------------------ control
+    def native_settings(self, ticks: int, failure_speed: float
+                        ) -> tuple[Callable[..., None], np.ndarray, np.ndarray] | None:
+        """The compiled step (``RUN`` of :mod:`~drrac_gym.control.kernel`) and its settings
+        (``_tick.c``'s ``icfg`` int32 and ``dcfg`` float64) for ``ticks`` control ticks per call,
+        or None where the law must run in NumPy: no kernel, ``python_physics``, a damping
+        schedule other than :class:`LinWuDamping`, :class:`ConstantDamping` and
+        :class:`NakamuraDamping`, or more than 16 joints."""
+        damping, model = self.damping, self.models[0]
+        kinds = {ConstantDamping: (0, ("rho",)), LinWuDamping: (1, ("rho_max", "sigma_0", "k")),
+                 NakamuraDamping: (2, ("rho_0", "epsilon"))}
+        if self._run is None or type(damping) not in kinds or model.nv > 16:
+            return None
+        kind, fields = kinds[type(damping)]
+        ts = self.task_space
+        form = ORIENTATION_FORMS.index(ts.form) if ts.needs_rotation else -1
+        p = ts.position_dim
+        axes = list(range(3)) if ts.needs_rotation else list(ts.rows)
+        icfg = np.array(
+            [LAW_NAMES.index(self.law_name), kind, form, int(self._rotation), ts.dim,
+             self.driven.size, p, self.max_speed is not None, self._site, self._site_body,
+             self.substeps, self.torque_hold == "physics", ticks,
+             *ts.rows, *self.driven, *self.held, *axes], dtype=np.int32)
+        params = [float(getattr(damping, f)) for f in fields]
+        dcfg = np.array(
+            [*params, *[0.0] * (3 - len(params)), self.control_period,
+             float(np.mean(self.kd)) if self.law_name == "wampler_leifer" else 0.0,
+             0.0 if self.max_speed is None else self.max_speed, self.hold_kp, self.hold_kd,
+             *self.base, failure_speed**2, *np.broadcast_to(self.kp, ts.dim),
+             *np.broadcast_to(self.kd, ts.dim)], dtype=np.float64)
+        return self._run, icfg, dcfg
+
     def command_batch(self, targets: np.ndarray) -> BatchOutput:
         """One control tick's q̈* of every arm towards ``targets`` (N, state_dim), base frame,
         from the measurement buffer."""

@@ -96,6 +96,7 @@ class TickLoop:
         self._state_spec = int(mujoco.mjtState.mjSTATE_INTEGRATION)
         self._saved = np.empty((controller.n_arms, mujoco.mj_stateSize(model, self._state_spec)))
         self.torque_limits = torque_limits(model)
+        self._native = controller.native_settings(ticks_per_step, FAILURE_JOINT_SPEED)
 
     def run(self, targets: np.ndarray, arms: np.ndarray | None = None
             ) -> tuple[TickRecords, np.ndarray]:
@@ -105,19 +106,41 @@ class TickLoop:
         ctl, T = self.controller, self.ticks_per_step
         N, nq, nv = ctl.n_arms, ctl.qpos.shape[1], ctl.qvel.shape[1]
         ts = ctl.task_space
-        mdim, nd, dt = ts.dim, ctl.driven.size, ctl.control_period
+        mdim, nd = ts.dim, ctl.driven.size
         running = np.ones(N, dtype=bool) if arms is None else np.array(arms, dtype=bool)
-        ctl.gather()
         for i in np.flatnonzero(running).tolist():
             mujoco.mj_getState(ctl.models[i], ctl.datas[i], self._saved[i], self._state_spec)
-        bad0 = ctl.unstable.copy()
         time, x = np.zeros((N, T)), np.zeros((N, T, ts.state_dim))
         qpos, qvel, qacc = np.zeros((N, T, nq)), np.zeros((N, T, nv)), np.zeros((N, T, nv))
         sigma, vt, rho = np.zeros((N, T, mdim)), np.zeros((N, T, nd, nd)), np.zeros((N, T))
         torque, limit = np.zeros((N, T, nv)), np.zeros((N, T, nv), dtype=bool)
         valid = np.zeros((N, T), dtype=bool)
         failed = np.zeros(N, dtype=bool)
-        for k in range(T):
+        if self._native is not None:
+            run, icfg, dcfg = self._native
+            run(icfg, dcfg, *ctl._addresses, running, np.ascontiguousarray(targets, dtype=float),
+                ctl.q_hold, ctl.jj, ctl.xpos, ctl.xquat, ctl.time, ctl.qpos, ctl.qvel, ctl.limit,
+                ctl.unstable, time, x, qpos, qvel, sigma, vt, qacc, rho, torque, limit, valid,
+                failed, ctl.num_threads)
+        else:
+            self._python_ticks(running, targets, failed, time, x, qpos, qvel, sigma, vt, qacc,
+                               rho, torque, limit, valid)
+        if failed.any():
+            for i in np.flatnonzero(failed).tolist():
+                m, d = ctl.models[i], ctl.datas[i]
+                mujoco.mj_setState(m, d, self._saved[i], self._state_spec)
+                d.ctrl[:] = 0.0
+                mujoco.mj_forward(m, d)
+            ctl.gather()
+        return self._records(valid, time, x, qpos, qvel, sigma, vt, qacc, rho, torque, limit), failed
+
+    def _python_ticks(self, running, targets, failed, time, x, qpos, qvel, sigma, vt, qacc, rho,
+                      torque, limit, valid) -> None:
+        """The ticks with the law in NumPy (the compiled ``run``'s reference), into the records."""
+        ctl, dt = self.controller, self.controller.control_period
+        ctl.gather()
+        bad0 = ctl.unstable.copy()
+        for k in range(self.ticks_per_step):
             out = ctl.command_batch(targets)
             law = out.law
             ok = _dot(ctl.qvel + dt * out.qdd) < _FAILURE_SPEED2
@@ -137,14 +160,6 @@ class TickLoop:
                 failed |= running & ~ok
                 running &= ok
             valid[:, k] = running
-        if failed.any():
-            for i in np.flatnonzero(failed).tolist():
-                m, d = ctl.models[i], ctl.datas[i]
-                mujoco.mj_setState(m, d, self._saved[i], self._state_spec)
-                d.ctrl[:] = 0.0
-                mujoco.mj_forward(m, d)
-            ctl.gather()
-        return self._records(valid, time, x, qpos, qvel, sigma, vt, qacc, rho, torque, limit), failed
 
     def _records(self, valid, time, x, qpos, qvel, sigma, vt, qacc, rho, torque, limit
                  ) -> TickRecords:
