@@ -47,15 +47,18 @@ static double law_rho(const law_t *law, double s) {
  * Vt (n x n) row-major; rows m..n-1 of Vt span the null space. A U column with sigma = 0 is
  * zero (no law reads it). Returns 0, or -1 for a non-finite J or no convergence. */
 static int law_svd(const double *J, int m, int n, double *sigma, double *U, double *Vt) {
-    double G[LAW_MAXN][LAW_MAXM], V[LAW_MAXN][LAW_MAXN], norm2[LAW_MAXN];
+    double G[LAW_MAXN][LAW_MAXM], V[LAW_MAXN][LAW_MAXN], norm2[LAW_MAXN], frobenius2 = 0.0;
     int order[LAW_MAXN];
     for (int j = 0; j < n; j++) {
         for (int i = 0; i < m; i++) {
             G[j][i] = J[i * n + j];
             if (!isfinite(G[j][i])) return -1;
+            frobenius2 += G[j][i] * G[j][i];
         }
         for (int k = 0; k < n; k++) V[j][k] = j == k;
     }
+    /* A column below eps ||J|| is round-off (a null-space direction): not rotated further. */
+    double zero2 = DBL_EPSILON * DBL_EPSILON * frobenius2;
     int converged = 0;
     for (int sweep = 0; sweep < JACOBI_SWEEPS && !converged; sweep++) {
         converged = 1;
@@ -67,7 +70,8 @@ static int law_svd(const double *J, int m, int n, double *sigma, double *U, doub
                     b += G[q][i] * G[q][i];
                     g += G[p][i] * G[q][i];
                 }
-                if (g == 0.0 || fabs(g) <= (double)m * DBL_EPSILON * sqrt(a * b)) continue;
+                if (g == 0.0 || a <= zero2 || b <= zero2
+                    || fabs(g) <= (double)m * DBL_EPSILON * sqrt(a * b)) continue;
                 converged = 0;
                 double zeta = (b - a) / (2.0 * g);
                 double t = copysign(1.0, zeta) / (fabs(zeta) + sqrt(1.0 + zeta * zeta));

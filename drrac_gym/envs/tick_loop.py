@@ -83,9 +83,12 @@ def _dot(u: np.ndarray) -> np.ndarray:
 
 
 class TickLoop:
-    """Runs ``ticks_per_step`` control ticks of ``controller``'s N arms."""
+    """Runs ``ticks_per_step`` control ticks of ``controller``'s N arms: in one compiled call,
+    law included, where :meth:`BatchArmController.native_settings` allows it and ``native_law``
+    is True, else with the law in NumPy (the reference)."""
 
-    def __init__(self, controller: BatchArmController, ticks_per_step: int) -> None:
+    def __init__(self, controller: BatchArmController, ticks_per_step: int,
+                 native_law: bool = True) -> None:
         self.controller = controller
         self.ticks_per_step = ticks_per_step
         for m in {id(m): m for m in controller.models}.values():
@@ -96,7 +99,13 @@ class TickLoop:
         self._state_spec = int(mujoco.mjtState.mjSTATE_INTEGRATION)
         self._saved = np.empty((controller.n_arms, mujoco.mj_stateSize(model, self._state_spec)))
         self.torque_limits = torque_limits(model)
-        self._native = controller.native_settings(ticks_per_step, FAILURE_JOINT_SPEED)
+        self._native = (controller.native_settings(ticks_per_step, FAILURE_JOINT_SPEED)
+                        if native_law else None)
+
+    @property
+    def compiled_law(self) -> bool:
+        """Whether a step's ticks run in one compiled call, law included."""
+        return self._native is not None
 
     def run(self, targets: np.ndarray, arms: np.ndarray | None = None
             ) -> tuple[TickRecords, np.ndarray]:

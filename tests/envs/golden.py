@@ -5,7 +5,10 @@ stands; ``tests/envs/test_golden_rollouts.py`` replays the same seeds and action
 every observation, reward, flag and info entry (the tick arrays included) to be equal to the last
 bit. Only the public API is used (``gym.make``, ``reset``, ``step``), so the recording survives a
 rewrite of the internals; it was first made on commit 2a75581, before the robot / task /
-controller / tick-loop split, and the split reproduces it exactly.
+controller / tick-loop split, and the split reproduces it exactly. It was recorded again when the
+law moved into the compiled step (``_law.h``, issue 16): against the recording before, the largest
+deviations were 2.4e-15 in an observation and 2.3e-13 in a reward, every flag the same (the tick
+arrays in the info digests moved at round-off, and singular vectors may have flipped sign).
 """
 
 from __future__ import annotations

@@ -158,6 +158,7 @@ def test_physics_agrees_with_the_plain_computed_torque_loop(env_id, torque_hold,
 @pytest.mark.parametrize("env_id", ENV_IDS)
 def test_compiled_physics_loop_is_the_python_loop_bit_for_bit(env_id, torque_hold):
     compiled, python = (gym.make(env_id, torque_hold=torque_hold).unwrapped for _ in range(2))
+    compiled.tick_loop = TickLoop(compiled.controller, compiled.ticks_per_step, native_law=False)
     ctl = python.controller
     python.controller = ArmController(python.model, python.data, ctl.site, python_physics=True,
                                       **ctl.settings)
