@@ -28,9 +28,8 @@ import numpy as np
 from drrac_gym import validation as check
 from drrac_gym.errors import InvalidArgumentError
 
-from .command import task_acceleration
+from .command import ORIENTATION_FORMS, task_acceleration
 from .controller import BatchLawResult, ResolvedAccelerationController
-from .command import ORIENTATION_FORMS
 from .damping import ConstantDamping, LinWuDamping, NakamuraDamping, as_damping
 from .laws import LAW_NAMES
 from .task_space import PositionSpace, TaskSpace

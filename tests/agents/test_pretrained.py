@@ -76,12 +76,15 @@ def test_each_shipped_policy_is_its_cell_s_median_seed():
 @pytest.mark.parametrize("name", NAMES)
 def test_shipped_policy_gives_the_sweep_s_rows_again(name):
     """The sweep's runs are deterministic: the shipped file, evaluated on the first held-out
-    episodes, returns exactly what the sweep stored for them."""
+    episodes, returns what the sweep stored for them. The sweep ran with the law in NumPy; the
+    envs now run it compiled (``_law.h``), which agrees to round-off per tick, so the returns agree
+    to 1e-7 relative (the largest deviation over their first 5 episodes is 3e-9), not to the bit."""
     m = _manifest(name)
     stored = json.loads((LEARNED / m["sweep"]["folder"] / "result.json").read_text())["episodes"]
     rows = evaluate(_config(name, (pretrained_path(name),), episodes=2,
                             seed=m["evaluation"]["seed"]))
-    assert [r["return"] for r in rows] == [e["return"] for e in stored[:2]]
+    assert [r["return"] for r in rows] == pytest.approx([e["return"] for e in stored[:2]],
+                                                        rel=1e-7)
 
 
 @pytest.mark.parametrize("name", NAMES)
