@@ -196,9 +196,11 @@ def concatenate_ticks(ticks: Sequence[Mapping[str, Any]]) -> dict[str, np.ndarra
             raise ValueError(f"ticks[{i}]: keys differ from ticks[0] (key {diff[0]!r})")
     out: dict[str, np.ndarray] = {}
     for key in keys:
-        parts = [np.asarray(step[key]) for step in steps]
+        parts = [step[key] for step in steps]
         try:
-            out[key] = np.concatenate([np.atleast_1d(p) for p in parts], axis=0)
+            if not all(isinstance(p, np.ndarray) and p.ndim for p in parts):
+                parts = [np.atleast_1d(np.asarray(p)) for p in parts]
+            out[key] = np.concatenate(parts, axis=0)
         except ValueError as exc:
             raise ValueError(f"ticks: key {key!r} cannot be concatenated: {exc}") from None
     valid = out.pop("valid", None)
