@@ -11,7 +11,7 @@ of the bare loop over the same simulated time, and of the start-up alone, and th
 at a somewhat different rate per instruction than MuJoCo's, so this is a close proxy.)
 
 Table 1, per env × controller (``drrac``, ``darac``, ``rac``, and ``drrac`` once more with the
-physics steps in Python where the compiled loop is built), and Gymnasium's ``Reacher-v5``:
+law in NumPy and the physics steps in Python: the reference loop), and Gymnasium's ``Reacher-v5``:
 
 - env steps/s and real-time factor (simulated s per wall s) of ``env.step`` alone (resets are
   not timed);
@@ -22,7 +22,8 @@ physics steps in Python where the compiled loop is built), and Gymnasium's ``Rea
   ``mj_step(m, d, nstep)``, which loops in C) and *bookkeeping* (the rest: tick records,
   observation, reward, action parsing, Gymnasium's wrappers, per tick). The split comes from a
   second, timed pass (``command_batch`` and ``physics`` wrapped), taken from its least disturbed
-  chunk;
+  chunk. Where a step's ticks run in one compiled call (law included: ``C, law included``), *law*
+  is that call's time beyond MuJoCo's own steps (law, computed torque and measurement together);
 - bare: a Python loop of ``mj_step`` on the same model and physics timestep with the torque held
   constant (the holding torque of the start state), in µs per simulated ms;
 - overhead ratio = env wall time per simulated second ÷ bare wall time per simulated second.
@@ -172,16 +173,39 @@ class Workload:
         return wall
 
     def run_timed(self, steps: int, timers: dict[str, float]) -> float:
-        """:meth:`run`, adding the time spent in the controller's ``command_batch`` (law) and
-        ``physics`` (computed torque + physics + measurement) to ``timers``."""
+        """:meth:`run`, adding to ``timers`` the time spent in the controller's ``command_batch``
+        (law) and ``physics`` (computed torque + physics + measurement), or, where the step's
+        ticks run compiled, in that one call (law + computed torque + physics + measurement)."""
+        loop = self.base.tick_loop
+        if loop.compiled_law:
+            run, *settings = loop._native
+            step = _TimedCall(run)
+            loop._native = (step, *settings)
+            wall = self.run(steps)
+            loop._native = (run, *settings)
+            timers["loop"] += step.total
+            return wall
         ctl = self.base.controller
-        law, loop = Timer(ctl, "command_batch"), Timer(ctl, "physics")
+        law, physics = Timer(ctl, "command_batch"), Timer(ctl, "physics")
         wall = self.run(steps)
         law.remove()
-        loop.remove()
+        physics.remove()
         timers["law"] += law.total
-        timers["loop"] += loop.total
+        timers["loop"] += physics.total
         return wall
+
+
+class _TimedCall:
+    """``fn`` with the time spent in it added up in ``total``."""
+
+    def __init__(self, fn: Callable[..., object]) -> None:
+        self.fn, self.total = fn, 0.0
+
+    def __call__(self, *args: object) -> object:
+        t0 = time.perf_counter()
+        out = self.fn(*args)
+        self.total += time.perf_counter() - t0
+        return out
 
 
 #: Chunks per repetition: env and bare loop alternate at this grain.
@@ -202,7 +226,7 @@ def env_row(env_id: str, controller: str, reps: int, steps: int, python_loop: bo
     chunk = max(1, steps // CHUNKS)
     physics_steps = chunk * base.ticks_per_step * base.substeps
     ticks = chunk * base.ticks_per_step
-    split = True
+    split, compiled = True, base.tick_loop.compiled_law
     work.run(20)  # warm-up
     rates, ratios, bare_us, parts = [], [], [], []
     for _ in range(reps):
@@ -215,7 +239,9 @@ def env_row(env_id: str, controller: str, reps: int, steps: int, python_loop: bo
                 timers = {"law": 0.0, "loop": 0.0}
                 timed = work.run_timed(chunk, timers)
                 physics = bare.in_c(physics_steps)
-                chunk_parts.append((timed, [timers["law"], timers["loop"] - physics, physics,
+                beyond = timers["loop"] - physics  # the compiled step: law, torque, measurement
+                chunk_parts.append((timed, [timers["law"] if not compiled else beyond,
+                                            beyond if not compiled else float("nan"), physics,
                                             timed - timers["law"] - timers["loop"]]))
         sim = CHUNKS * chunk * base.dt
         rates.append(CHUNKS * chunk / wall)
@@ -225,9 +251,11 @@ def env_row(env_id: str, controller: str, reps: int, steps: int, python_loop: bo
             parts.append([t / ticks for t in min(chunk_parts)[1]])
     work.env.close()
     tick_us = [1e6 / (r * base.ticks_per_step) for r in rates]
-    split_cols = ([f"{statistics.median(p) * 1e6:.1f}" for p in zip(*parts)] if split
-                  else ["–"] * 4)
+    split_cols = ([f"{statistics.median(p) * 1e6:.1f}" if np.isfinite(p[0]) else "(in law)"
+                   for p in zip(*parts)] if split else ["–"] * 4)
     loop = "Python" if base.controller._kernel is None else "C"
+    if compiled:
+        loop = "C, law included"
     return [env_id.split("/")[-1], controller, loop, fmt(rates), fmt([r * base.dt for r in rates], 1),
             fmt(tick_us, 1), *split_cols, fmt(bare_us, 2), fmt(ratios, 2), work.failures,
             f"{work.min_sigma:.3f}"]
