@@ -32,7 +32,7 @@ from tabulate import tabulate
 
 import drrac_gym  # noqa: F401 (registers the envs)
 
-from bench import CONFIGS, SWITCH, Timer, Workload
+from bench import CONFIGS, SWITCH, TimedCall, Timer, Workload
 
 CHUNKS = 5
 
@@ -110,9 +110,10 @@ def batched_table(env_id: str, sizes: Sequence[int], reps: int, steps: int) -> l
 def split_row(env_id: str, n: int, steps: int) -> list[str]:
     """Where a batched step's time goes, µs per arm and env step (one thread, one timed pass of
     ``steps`` steps, then the bare compiled physics of the same arms over the same simulated
-    time): the kernel (physics and measurement), the batched law, the rest of the tick loop,
-    the sub-envs' action parsing (``_command``) and observation, reward and info
-    (``_outcome``), and stacking the infos."""
+    time): the compiled call (the step's ticks: law, computed torque, physics and measurement;
+    with the law in NumPy, the kernel's physics and measurement, and the batched law apart), the
+    rest of the tick loop, the sub-envs' action parsing (``_command``) and observation, reward and
+    info (``_outcome``), and stacking the infos."""
     import drrac_gym.vector.batched as module
 
     work = Workload(env_id, "drrac")
@@ -120,8 +121,13 @@ def split_row(env_id: str, n: int, steps: int) -> list[str]:
     work.env.close()
     venv, ctl = batched.env, batched.env.controller
     batched.run(3)
+    loop = venv.tick_loop
     timers = {"kernel": Timer(ctl, "_run_kernel"), "law": Timer(ctl, "command_batch"),
-              "tick loop": Timer(venv.tick_loop, "run")}
+              "tick loop": Timer(loop, "run")}
+    if loop.compiled_law:
+        run, *settings = loop._native
+        timers["kernel"] = TimedCall(run)
+        loop._native = (timers["kernel"], *settings)
     for env in venv.envs:
         timers.setdefault("command", []).append(Timer(env, "_command"))
         timers.setdefault("outcome", []).append(Timer(env, "_outcome"))
@@ -147,8 +153,9 @@ def split_row(env_id: str, n: int, steps: int) -> list[str]:
 
     rest = spent("tick loop") - spent("kernel") - spent("law")
     venv.close()
+    law = "(in C)" if loop.compiled_law else f"{spent('law') * per:.0f}"
     return [env_id.split("/")[-1], n, f"{wall * per:.0f}", f"{bare * per:.0f}",
-            f"{spent('kernel') * per:.0f}", f"{spent('law') * per:.0f}", f"{rest * per:.0f}",
+            f"{spent('kernel') * per:.0f}", law, f"{rest * per:.0f}",
             f"{spent('command') * per:.0f}", f"{spent('outcome') * per:.0f}",
             f"{total[0] * per:.0f}", f"{wall / bare:.2f}"]
 
@@ -201,7 +208,8 @@ def print_tables(env_ids: Sequence[str], sizes: Sequence[int], reps: int, steps:
     print(f"\nwhere the time goes, N = {split}, one thread (µs per arm and env step):\n")
     print(tabulate([split_row(env_id, split, 3 * steps) for env_id in env_ids],
                    tablefmt="github", headers=(
-        "env (drrac)", "N arms", "step", "bare physics", "kernel (physics + measurement)",
+        "env (drrac)", "N arms", "step", "bare physics",
+        "compiled (ticks: law, torque, physics, measurement)",
         "batched law", "tick loop, rest", "sub-env _command", "sub-env _outcome",
         "infos", "step ÷ bare")))
     if ppo_env is not None:

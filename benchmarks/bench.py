@@ -179,7 +179,7 @@ class Workload:
         loop = self.base.tick_loop
         if loop.compiled_law:
             run, *settings = loop._native
-            step = _TimedCall(run)
+            step = TimedCall(run)
             loop._native = (step, *settings)
             wall = self.run(steps)
             loop._native = (run, *settings)
@@ -195,7 +195,7 @@ class Workload:
         return wall
 
 
-class _TimedCall:
+class TimedCall:
     """``fn`` with the time spent in it added up in ``total``."""
 
     def __init__(self, fn: Callable[..., object]) -> None:
