@@ -14,6 +14,9 @@ Batched env and bare physics alternate in chunks, so that load from other proces
 (N = 64, one thread): kernel, batched law, the rest of the tick loop, the sub-envs' per-step
 Python (action, observation, reward, info) and the infos' stacking, against the bare physics.
 
+Then the tick loop alone (the compiled step of N = 64 arms, without the sub-envs' Python) with 1
+and 2 threads: how far the threads scale where nothing serial is left.
+
 Table 4: PPO's end-to-end training throughput (env steps/s of ``model.learn``, ``MlpPolicy``
 [64, 64], ``n_envs=16``, ``n_steps`` 256, one torch thread) through :class:`drrac_gym.vector.SB3VecEnv` over the
 batched env against Stable-Baselines3's ``SubprocVecEnv`` (16 worker processes).
@@ -160,6 +163,28 @@ def split_row(env_id: str, n: int, steps: int) -> list[str]:
             f"{total[0] * per:.0f}", f"{wall / bare:.2f}"]
 
 
+def threads_row(env_id: str, n: int, reps: int, steps: int) -> list[str]:
+    """The tick loop alone (the compiled step of N arms, no sub-env Python) with 1 and with 2
+    threads, alternating in chunks: ms per env step each, and their ratio."""
+    work = Workload(env_id, "drrac")
+    envs = {threads: Batched(env_id, n, threads, work) for threads in (1, 2)}
+    work.env.close()
+    walls = {1: [], 2: []}
+    for _ in range(reps):
+        for threads, batched in envs.items():
+            loop = batched.env.tick_loop
+            targets = np.stack([env.target for env in batched.env.envs])
+            loop.run(targets)
+            start = time.perf_counter()
+            for _ in range(steps):
+                loop.run(targets)
+            walls[threads].append((time.perf_counter() - start) / steps)
+    for batched in envs.values():
+        batched.env.close()
+    one, two = _median(walls[1]), _median(walls[2])
+    return [env_id.split("/")[-1], n, f"{one * 1e3:.2f}", f"{two * 1e3:.2f}", f"{one / two:.2f}"]
+
+
 def ppo_throughput(env_id: str, timesteps: int) -> list[list[str]]:
     """PPO's env steps/s through SB3VecEnv (batched) and SubprocVecEnv, n_envs = 16."""
     import torch
@@ -212,6 +237,10 @@ def print_tables(env_ids: Sequence[str], sizes: Sequence[int], reps: int, steps:
         "compiled (ticks: law, torque, physics, measurement)",
         "batched law", "tick loop, rest", "sub-env _command", "sub-env _outcome",
         "infos", "step ÷ bare")))
+    print(f"\nthe tick loop alone (compiled step, no sub-env Python), N = {split}:\n")
+    print(tabulate([threads_row(env_id, split, reps, steps) for env_id in env_ids],
+                   tablefmt="github", headers=(
+        "env (drrac)", "N arms", "ms per step, 1 thread", "2 threads", "2 threads ÷ 1")))
     if ppo_env is not None:
         print(f"\nPPO training throughput, {ppo_env}, MlpPolicy [64, 64], n_envs=16, "
               f"{ppo_timesteps} env steps:\n")
