@@ -23,8 +23,9 @@ import numpy as np
 from gymnasium import spaces
 
 from drrac_gym import validation as check
-from drrac_gym.control import LAW_NAMES, SINGULAR_BAND, TORQUE_HOLDS, ArmController, singular_values
+from drrac_gym.control import LAW_NAMES, SINGULAR_BAND, TORQUE_HOLDS, ArmController
 from drrac_gym.control.rotations import quat_to_mat
+from drrac_gym.envs.outcome import MUJOCO_WARNINGS, observe, outcome
 from drrac_gym.envs.tick_loop import FAILURE_JOINT_SPEED, TickLoop, TickRecords
 from drrac_gym.errors import InvalidArgumentError
 from drrac_gym.gl import require_display
@@ -50,12 +51,6 @@ TRAIL_LENGTH = 40
 #: Largest goal coordinate (m) a reset option may give: far beyond every arm here, and small
 #: enough for exact float32 observations to a micrometre.
 GOAL_LIMIT = 100.0
-#: MuJoCo's warnings (``mjtWarning``, lower case without the prefix), as ``info["mujoco_warnings"]``
-#: reports them.
-MUJOCO_WARNINGS = tuple(
-    name.removeprefix("mjWARN_").lower()
-    for name in mujoco.mjtWarning.__members__ if name != "mjNWARNING"
-)
 
 
 class ArmEnv(gym.Env):
@@ -141,6 +136,7 @@ class ArmEnv(gym.Env):
             torque_hold=torque_hold,
         )
         self.tick_loop = TickLoop(self.controller, self.ticks_per_step)
+        self._row = np.zeros(1, dtype=np.intp)
         self.control_period = self.controller.control_period
         self.substeps = self.controller.substeps
         self.dt = self.control_period * self.ticks_per_step
@@ -224,7 +220,7 @@ class ArmEnv(gym.Env):
     ) -> tuple[np.ndarray | dict[str, np.ndarray], float, bool, bool, dict[str, Any]]:
         clipped, previous_target = self._command(action)
         records, failed = self.tick_loop.run(self.target[None])
-        return self._outcome(records.arm(0), bool(failed[0]), clipped, previous_target)
+        return self._outcome(records, failed, np.array([clipped]), previous_target[None])
 
     def _command(self, action: Any) -> tuple[bool, np.ndarray]:
         """The first half of :meth:`step`: the checked action sets the target; returns whether the
@@ -238,38 +234,19 @@ class ArmEnv(gym.Env):
         return clipped, previous_target
 
     def _outcome(
-        self, records: TickRecords, failed: bool, clipped: bool, previous_target: np.ndarray
+        self, records: TickRecords, failed: np.ndarray, clipped: np.ndarray,
+        previous_target: np.ndarray
     ) -> tuple[np.ndarray | dict[str, np.ndarray], float, bool, bool, dict[str, Any]]:
-        """The second half of :meth:`step`, once the ticks have run: observation, reward, flags
-        and info."""
-        obs, info = self._observe(numerical_failure=failed)
-        valid = records.valid
-        n_valid = int(np.count_nonzero(valid))
-        in_band = (records.sigma[:, -1] < self.singular_band) & valid
-        degenerate = (
-            float(np.sum(records.singular_speed[:, -1] * in_band)) / n_valid if n_valid else 0.0
-        )
-        p = self.position_dim
-        jump = float(np.linalg.norm(self.target[:p] - previous_target[:p]))
-        terms = {
-            "reward_distance": -(info["distance"] - self.optimal_distance),
-            "reward_degenerate_speed": -self.degenerate_speed_penalty * degenerate,
-            "reward_target_jump": -self.target_jump_penalty * jump,
-            "reward_failure": -self.failure_penalty if failed else 0.0,
-        }
-        reward = float(sum(terms.values()))
-        info.update(terms)
-        info["action_clipped"] = clipped
-        if self.report_joint_limits:
-            info["joint_limit_contacts"] = int(np.count_nonzero(records.joint_limit.any(axis=1)))
-        info["ticks"] = records.as_info()
+        """The second half of :meth:`step`, once the ticks have run (the batch-of-one arrays of
+        :func:`~drrac_gym.envs.outcome.outcome`): observation, reward, flags and info."""
+        obs, rewards, terminated, truncated, infos = outcome(
+            [self], self.controller, self._row, records, failed, clipped, previous_target)
+        info = infos[0]
         if self.render_mode is not None:
             self._trail.append(self._to_world(info["ee"]))
             if self.render_mode == "human":
                 self.render()
-        if self.terminate_on_failure:
-            return obs, reward, failed, False, info
-        return obs, reward, False, failed, info
+        return obs[0], float(rewards[0]), bool(terminated[0]), bool(truncated[0]), info
 
     def goal_reward(
         self, achieved_goal: Any, desired_goal: Any, info: dict[str, Any] | Sequence[dict[str, Any]]
@@ -398,43 +375,8 @@ class ArmEnv(gym.Env):
     def _observe(
         self, numerical_failure: bool
     ) -> tuple[np.ndarray | dict[str, np.ndarray], dict[str, Any]]:
-        d = self.data
-        x, jac, _, _ = self.controller.measure(gather=False)
-        sigma = singular_values(jac)
-        p = self.position_dim
-        ee = x[:p]
-        goal_pos = self.goal[:p]
-        extra_obs, extra_info = self.task.observe_extra(x, self.goal)
-        obs: np.ndarray | dict[str, np.ndarray]
-        if self.obs_mode == "flat":
-            obs = np.concatenate(
-                [np.cos(d.qpos), np.sin(d.qpos), d.qvel, ee, goal_pos, goal_pos - ee, *extra_obs,
-                 sigma[-1:]]
-            ).astype(np.float32)
-        else:
-            obs = {
-                "observation": np.concatenate(
-                    [np.cos(d.qpos), np.sin(d.qpos), d.qvel, sigma[-1:]]
-                ).astype(np.float32),
-                "achieved_goal": x.copy(),
-                "desired_goal": self.goal.copy(),
-            }
-        distance = float(np.linalg.norm(ee - goal_pos))
-        info = {
-            "ee": ee.copy(),
-            "goal": self.goal.copy(),
-            "target": self.target.copy(),
-            "sigma": sigma,
-            "rho": self.controller.rho(sigma[-1]),
-            "distance": distance,
-            "optimal_distance": float(self.optimal_distance),
-            "is_success": bool(not numerical_failure
-                               and distance - self.optimal_distance < self.success_tolerance),
-            "numerical_failure": bool(numerical_failure),
-            "mujoco_warnings": dict(zip(MUJOCO_WARNINGS, (d.warning.number - 1).tolist())),
-            **extra_info,
-        }
-        return obs, info
+        obs, infos = observe([self], self.controller, self._row, np.array([numerical_failure]))
+        return obs[0], infos[0]
 
     def _to_world(self, x: np.ndarray) -> np.ndarray:
         """A base-frame position (p,) as a world point (3,)."""

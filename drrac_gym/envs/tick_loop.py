@@ -59,6 +59,10 @@ class TickRecords(NamedTuple):
         """Arm i's records (views) of a batch's."""
         return TickRecords(*(None if field is None else field[i] for field in self))
 
+    def rows(self, arms: np.ndarray) -> TickRecords:
+        """The records of the ``arms`` (indices) of a batch's."""
+        return TickRecords(*(None if field is None else field[arms] for field in self))
+
     def as_info(self) -> dict[str, np.ndarray]:
         """``info["ticks"]``: the contract keys (``sigma_min``, ``degenerate_speed`` derived)."""
         info = {

@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import math
 from typing import Any
 
 import numpy as np
@@ -96,13 +97,14 @@ class PoseTask(PositionTask):
                     return np.r_[position, -quat if quat[0] < 0.0 else quat]
         return np.r_[position, -quat if quat[0] < 0.0 else quat]
 
-    def observe_extra(self, x: np.ndarray, goal: np.ndarray) -> tuple[list[np.ndarray], dict[str, Any]]:
-        """Flange and goal quaternions and e_o (observation); ``ee_quat`` and the angle θ to the
-        goal orientation (rad) in info."""
-        goal_quat = goal[3:]
-        e_o = orientation_error(goal_quat, x[3:], self.space.form)
-        angle = 2.0 * float(np.arctan2(
-            np.linalg.norm(quat_multiply(goal_quat, quat_conjugate(x[3:]))[1:]),
-            abs(float(goal_quat @ x[3:])),
-        ))
-        return [x[3:], goal_quat, e_o], {"ee_quat": x[3:].copy(), "orientation_error": angle}
+    def observe_extra(self, x: np.ndarray, goals: np.ndarray
+                      ) -> tuple[list[np.ndarray], dict[str, np.ndarray]]:
+        """Flange and goal quaternions and e_o (observation columns); ``ee_quat`` (N, 4) and the
+        angle θ (N,) to the goal orientation (rad) for the infos. ``x``, ``goals``: (N, 7)."""
+        goal_quat, quat = goals[:, 3:], x[:, 3:]
+        e_o = orientation_error(goal_quat, quat, self.space.form)
+        qe = quat_multiply(goal_quat, quat_conjugate(quat))[:, 1:]
+        s = np.sqrt(np.matmul(qe[:, None, :], qe[:, :, None])[:, 0, 0])
+        c = np.abs(np.matmul(goal_quat[:, None, :], quat[:, :, None])[:, 0, 0])
+        angle = np.array([2.0 * math.atan2(a, b) for a, b in zip(s.tolist(), c.tolist())])
+        return [quat, goal_quat, e_o], {"ee_quat": quat.copy(), "orientation_error": angle}

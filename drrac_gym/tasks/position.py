@@ -91,6 +91,8 @@ class PositionTask:
             rng, unreachable_fraction, (self.box_low, self.box_high), q0
         )
 
-    def observe_extra(self, x: np.ndarray, goal: np.ndarray) -> tuple[list[np.ndarray], dict[str, Any]]:
-        """Observation entries (``extra_obs_dim``) and info entries beyond the position; none."""
+    def observe_extra(self, x: np.ndarray, goals: np.ndarray
+                      ) -> tuple[list[np.ndarray], dict[str, np.ndarray]]:
+        """Observation columns (``extra_obs_dim`` in all) and info entries (one row or entry per
+        sub-env) beyond the position, from N task states ``x`` (N, state_dim) and goals; none."""
         return [], {}

@@ -37,6 +37,7 @@ from gymnasium.vector.utils import batch_space, concatenate, create_empty_array
 from drrac_gym import validation as check
 from drrac_gym.control import ArmController, BatchArmController, available_cores
 from drrac_gym.envs.arm_env import ArmEnv
+from drrac_gym.envs.outcome import outcome
 from drrac_gym.envs.tick_loop import TickLoop
 from drrac_gym.errors import InvalidArgumentError
 from drrac_gym.vector.infos import stack_infos
@@ -169,30 +170,34 @@ class ArmVectorEnv(VectorEnv, EzPickle):
                 f"actions must have shape {self.action_space.shape}, got {actions.shape}"
             )
         running = ~self._autoreset
-        commands: dict[int, tuple[bool, np.ndarray]] = {}
-        for i in np.flatnonzero(running).tolist():
-            commands[i] = self.envs[i]._command(actions[i])
+        arms = np.flatnonzero(running)
+        clipped = np.zeros(arms.size, dtype=bool)
+        previous = np.empty((arms.size, self.envs[0].target.size))
+        for k, i in enumerate(arms.tolist()):
+            clipped[k], previous[k] = self.envs[i]._command(actions[i])
         targets = np.stack([env.target for env in self.envs])
         records, failed = self.tick_loop.run(targets, running)
-        infos: list[dict[str, Any]] = []
-        for i, env in enumerate(self.envs):
-            if not running[i]:  # next-step autoreset: this step only resets the sub-env
-                info = self._reset_one(i, None, None)
-                self._rewards[i] = 0.0
-                self._terminations[i] = self._truncations[i] = False
-            else:
-                obs, reward, terminated, truncated, info = env._outcome(
-                    records.arm(i), bool(failed[i]), *commands[i])
+        infos: list[dict[str, Any]] = [{}] * self.num_envs
+        if arms.size:
+            stepped = [self.envs[i] for i in arms.tolist()]
+            obs, rewards, terminations, truncations, outcomes = outcome(
+                stepped, self.controller, arms, records.rows(arms), failed[arms], clipped, previous)
+            for k, i in enumerate(arms.tolist()):
                 self._elapsed[i] += 1
-                if self.max_episode_steps is not None and self._elapsed[i] >= self.max_episode_steps:
-                    truncated = True
-                self._obs[i] = obs
-                self._rewards[i], self._terminations[i], self._truncations[i] = (
-                    reward, terminated, truncated)
-                info = self._finish_info(i, info, terminated or truncated)
+                truncated = bool(truncations[k]) or (
+                    self.max_episode_steps is not None and self._elapsed[i] >= self.max_episode_steps)
+                terminated = bool(terminations[k])
+                self._obs[i] = obs[k]
+                self._rewards[i] = rewards[k]
+                self._terminations[i], self._truncations[i] = terminated, truncated
+                info = self._finish_info(i, outcomes[k], terminated or truncated)
                 if self.autoreset_mode == AutoresetMode.SAME_STEP and (terminated or truncated):
-                    info = {"final_obs": obs, "final_info": info, **self._reset_one(i, None, None)}
-            infos.append(info)
+                    info = {"final_obs": obs[k], "final_info": info, **self._reset_one(i, None, None)}
+                infos[i] = info
+        for i in np.flatnonzero(~running).tolist():  # next-step autoreset: only the reset
+            infos[i] = self._reset_one(i, None, None)
+            self._rewards[i] = 0.0
+            self._terminations[i] = self._truncations[i] = False
         if self.autoreset_mode == AutoresetMode.NEXT_STEP:
             self._autoreset = self._terminations | self._truncations
         return (self._batch_obs(), self._rewards.copy(), self._terminations.copy(),

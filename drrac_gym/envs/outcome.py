@@ -1,0 +1,133 @@
+"""An env step's observation, reward and info for N sub-envs at once, from their batch's buffers.
+
+The single env is a batch of one: :class:`~drrac_gym.envs.arm_env.ArmEnv` and the batched vector
+env (:mod:`drrac_gym.vector.batched`) both call :func:`observe` and :func:`outcome`, so a sub-env
+gets the bits it would get alone. Every quantity is computed row by row with operations whose
+result for a row does not depend on the other rows (element-wise ufuncs, a BLAS dot product per
+row, reductions along a row); what has no batched form (σ of each final Jacobian through LAPACK,
+the info dicts) runs per sub-env.
+
+``envs`` are sub-envs of one kind (same class and settings); ``rows`` are their rows in the
+batch controller ``ctl``'s measurement buffer, which is current (measured after the step's last
+tick, or after a reset).
+"""
+
+from __future__ import annotations
+
+from collections.abc import Sequence
+from typing import TYPE_CHECKING, Any
+
+import mujoco
+import numpy as np
+
+from drrac_gym.control import BatchArmController, singular_values
+from drrac_gym.envs.tick_loop import TickRecords
+
+if TYPE_CHECKING:
+    from drrac_gym.envs.arm_env import ArmEnv
+
+__all__ = ["MUJOCO_WARNINGS", "observe", "outcome"]
+
+#: MuJoCo's warnings (``mjtWarning``, lower case without the prefix), as ``info["mujoco_warnings"]``
+#: reports them.
+MUJOCO_WARNINGS = tuple(
+    name.removeprefix("mjWARN_").lower()
+    for name in mujoco.mjtWarning.__members__ if name != "mjNWARNING"
+)
+
+
+def row_dot(u: np.ndarray, v: np.ndarray) -> np.ndarray:
+    """uᵀv per row of (N, k) stacks, each as one BLAS dot product (the bits of ``u[i] @ v[i]``
+    and of ``np.linalg.norm(u[i]) ** 2`` for u = v)."""
+    return np.matmul(u[:, None, :], v[:, :, None])[:, 0, 0]
+
+
+def observe(envs: Sequence[ArmEnv], ctl: BatchArmController, rows: np.ndarray,
+            failed: np.ndarray) -> tuple[list[Any], list[dict[str, Any]]]:
+    """The observations and the state part of the infos of ``envs`` (``failed`` (N,) bool: the
+    step failed numerically)."""
+    first = envs[0]
+    task, p = first.task, first.position_dim
+    x = ctl.task_space.state(ctl.xpos[rows], ctl.xquat[rows], ctl.base)
+    jj = ctl.jj[rows]
+    jac = jj[:, ctl._task_rows][:, :, ctl.driven]
+    sigma = [singular_values(j) for j in jac]
+    sigma_min = np.array([s[-1] for s in sigma])
+    qpos, qvel = ctl.qpos[rows], ctl.qvel[rows]
+    goals = np.stack([env.goal for env in envs])
+    ee, goal_pos = x[:, :p], goals[:, :p]
+    extra_obs, extra_info = task.observe_extra(x, goals)
+    cos, sin = np.cos(qpos), np.sin(qpos)
+    if first.obs_mode == "flat":
+        flat = np.concatenate([cos, sin, qvel, ee, goal_pos, goal_pos - ee, *extra_obs,
+                               sigma_min[:, None]], axis=1).astype(np.float32)
+        observations: list[Any] = list(flat)
+    else:
+        inner = np.concatenate([cos, sin, qvel, sigma_min[:, None]], axis=1).astype(np.float32)
+        observations = [{"observation": inner[i], "achieved_goal": x[i], "desired_goal": goals[i]}
+                        for i in range(len(envs))]
+    distance = np.sqrt(row_dot(ee - goal_pos, ee - goal_pos))
+    optimal = np.array([env.optimal_distance for env in envs], dtype=float)
+    success = ~failed & (distance - optimal < first.success_tolerance)
+    infos = []
+    for i, env in enumerate(envs):
+        warnings = env.data.warning.number
+        info = {
+            "ee": ee[i],
+            "goal": goals[i],
+            "target": env.target.copy(),
+            "sigma": sigma[i],
+            "rho": ctl.rho(sigma_min[i]),
+            "distance": float(distance[i]),
+            "optimal_distance": float(optimal[i]),
+            "is_success": bool(success[i]),
+            "numerical_failure": bool(failed[i]),
+            "mujoco_warnings": dict(zip(MUJOCO_WARNINGS, (warnings - 1).tolist())),
+        }
+        for key, value in extra_info.items():
+            info[key] = float(value[i]) if value.ndim == 1 else value[i]
+        infos.append(info)
+    return observations, infos
+
+
+def outcome(envs: Sequence[ArmEnv], ctl: BatchArmController, rows: np.ndarray,
+            records: TickRecords, failed: np.ndarray, clipped: np.ndarray, previous: np.ndarray
+            ) -> tuple[list[Any], np.ndarray, np.ndarray, np.ndarray, list[dict[str, Any]]]:
+    """Observations, rewards (N,), terminated (N,), truncated (N,) and infos of ``envs`` after a
+    step whose tick ``records`` have one row per sub-env, given which steps failed, which actions
+    were clipped and the targets before the step (N, target_size)."""
+    first = envs[0]
+    observations, infos = observe(envs, ctl, rows, failed)
+    valid = records.valid
+    n_valid = np.count_nonzero(valid, axis=1)
+    in_band = (records.sigma[..., -1] < first.singular_band) & valid
+    speed = np.sum(records.singular_speed[..., -1] * in_band, axis=1)
+    degenerate = np.divide(speed, n_valid, out=np.zeros_like(speed), where=n_valid > 0)
+    p = first.position_dim
+    targets = np.stack([env.target for env in envs])
+    jump = targets[:, :p] - previous[:, :p]
+    jump = np.sqrt(row_dot(jump, jump))
+    distance = np.array([info["distance"] for info in infos])
+    optimal = np.array([info["optimal_distance"] for info in infos])
+    terms = {
+        "reward_distance": -(distance - optimal),
+        "reward_degenerate_speed": -first.degenerate_speed_penalty * degenerate,
+        "reward_target_jump": -first.target_jump_penalty * jump,
+        "reward_failure": np.where(failed, -first.failure_penalty, 0.0),
+    }
+    rewards = np.zeros(len(envs))
+    for term in terms.values():
+        rewards += term
+    contacts = np.count_nonzero(records.joint_limit.any(axis=2), axis=1)
+    for i, info in enumerate(infos):
+        for key, term in terms.items():
+            info[key] = float(term[i])
+        info["action_clipped"] = bool(clipped[i])
+        if first.report_joint_limits:
+            info["joint_limit_contacts"] = int(contacts[i])
+        info["ticks"] = records.arm(i).as_info()
+    zeros = np.zeros(len(envs), dtype=bool)
+    if first.terminate_on_failure:
+        return observations, rewards, failed.copy(), zeros, infos
+    return observations, rewards, zeros, failed.copy(), infos
+
