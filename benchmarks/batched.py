@@ -115,8 +115,8 @@ def split_row(env_id: str, n: int, steps: int) -> list[str]:
     ``steps`` steps, then the bare compiled physics of the same arms over the same simulated
     time): the compiled call (the step's ticks: law, computed torque, physics and measurement;
     with the law in NumPy, the kernel's physics and measurement, and the batched law apart), the
-    rest of the tick loop, the sub-envs' action parsing (``_command``) and observation, reward and
-    info (``_outcome``), and stacking the infos."""
+    rest of the tick loop, the sub-envs' actions (``batch_step.command``) and observations,
+    rewards and infos (``batch_step.outcome``), and stacking the infos."""
     import drrac_gym.vector.batched as module
 
     work = Workload(env_id, "drrac")
@@ -131,28 +131,20 @@ def split_row(env_id: str, n: int, steps: int) -> list[str]:
         run, *settings = loop._native
         timers["kernel"] = TimedCall(run)
         loop._native = (timers["kernel"], *settings)
-    for env in venv.envs:
-        timers.setdefault("command", []).append(Timer(env, "_command"))
-        timers.setdefault("outcome", []).append(Timer(env, "_outcome"))
-    stack, total = module.stack_infos, [0.0]
-
-    def timed_stack(infos):
-        start = time.perf_counter()
-        out = stack(infos)
-        total[0] += time.perf_counter() - start
-        return out
-
-    module.stack_infos = timed_stack
+    functions = {name: getattr(module, name) for name in ("command", "outcome", "stack_infos")}
+    for name, function in functions.items():
+        timers[name] = TimedCall(function)
+        setattr(module, name, timers[name])
     try:
         wall = batched.run(steps)
     finally:
-        module.stack_infos = stack
+        for name, function in functions.items():
+            setattr(module, name, function)
     bare = bare_compiled(venv, steps)
     per = 1e6 / (steps * n)
 
     def spent(key):
-        timer = timers[key]
-        return sum(t.total for t in timer) if isinstance(timer, list) else timer.total
+        return timers[key].total
 
     rest = spent("tick loop") - spent("kernel") - spent("law")
     venv.close()
@@ -160,7 +152,7 @@ def split_row(env_id: str, n: int, steps: int) -> list[str]:
     return [env_id.split("/")[-1], n, f"{wall * per:.0f}", f"{bare * per:.0f}",
             f"{spent('kernel') * per:.0f}", law, f"{rest * per:.0f}",
             f"{spent('command') * per:.0f}", f"{spent('outcome') * per:.0f}",
-            f"{total[0] * per:.0f}", f"{wall / bare:.2f}"]
+            f"{spent('stack_infos') * per:.0f}", f"{wall / bare:.2f}"]
 
 
 def threads_row(env_id: str, n: int, reps: int, steps: int) -> list[str]:
@@ -235,7 +227,7 @@ def print_tables(env_ids: Sequence[str], sizes: Sequence[int], reps: int, steps:
                    tablefmt="github", headers=(
         "env (drrac)", "N arms", "step", "bare physics",
         "compiled (ticks: law, torque, physics, measurement)",
-        "batched law", "tick loop, rest", "sub-env _command", "sub-env _outcome",
+        "batched law", "tick loop, rest", "command (batched)", "outcome (batched)",
         "infos", "step ÷ bare")))
     print(f"\nthe tick loop alone (compiled step, no sub-env Python), N = {split}:\n")
     print(tabulate([threads_row(env_id, split, reps, steps) for env_id in env_ids],

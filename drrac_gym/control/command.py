@@ -18,6 +18,7 @@ __all__ = [
     "lyapunov_function",
     "orientation_energy",
     "orientation_error",
+    "row_dot",
     "task_acceleration",
 ]
 
@@ -66,7 +67,7 @@ def task_acceleration(
         rows = slice(None) if speed_rows is None else speed_rows
         kd_rows = kd[rows] if np.ndim(kd) else kd
         u = pe[..., rows] / kd_rows
-        speed = np.sqrt(_dot(u, u))
+        speed = np.sqrt(row_dot(u, u))
         fast = speed > max_speed
         if fast.any():
             pe = np.array(pe, dtype=float)
@@ -79,7 +80,7 @@ def task_acceleration(
     return a
 
 
-def _dot(u: np.ndarray, v: np.ndarray) -> np.ndarray:
+def row_dot(u: np.ndarray, v: np.ndarray) -> np.ndarray:
     """uᵀv over the last axis of (..., k) stacks, each row as one BLAS dot product (the bits of
     ``u @ v`` for one row, whatever the stack's size)."""
     return np.matmul(u[..., None, :], v[..., :, None])[..., 0, 0]
@@ -114,7 +115,7 @@ def orientation_error(
         # A stack of one: its row as one quaternion pair (the same bits, with float products).
         return orientation_error(quat_desired[0], quat_current[0], form)[None]
     qe = quat_multiply(quat_desired, quat_conjugate(quat_current))
-    norm = np.sqrt(_dot(qe, qe))
+    norm = np.sqrt(row_dot(qe, qe))
     qe /= np.where(qe[..., 0] < 0.0, -norm, norm)[..., None]
     w = qe[..., 0]
     v = qe[..., 1:]
@@ -124,7 +125,7 @@ def orientation_error(
         return (2.0 * w)[..., None] * v
     if form == "tan_half":
         return v / np.maximum(w, np.finfo(float).tiny)[..., None]
-    s = np.sqrt(_dot(v, v))
+    s = np.sqrt(row_dot(v, v))
     # math.atan2 per row: the scalar library function, the same bits for one row or many.
     angle = np.array([math.atan2(y, x) for y, x in zip(np.ravel(s).tolist(), np.ravel(w).tolist())])
     small = s < _SMALL

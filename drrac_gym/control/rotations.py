@@ -77,13 +77,22 @@ def quat_to_rotvec(quat: np.ndarray) -> np.ndarray:
 
 
 def rotvec_to_quat(rotvec: np.ndarray) -> np.ndarray:
-    """Unit quaternion of a rotation vector θu (rad), shape (3,)."""
-    theta = float(np.linalg.norm(rotvec))
-    if theta < 1e-15:
-        return np.array([1.0, 0.5 * rotvec[0], 0.5 * rotvec[1], 0.5 * rotvec[2]]) / np.sqrt(
-            1.0 + 0.25 * theta * theta
-        )
-    return np.r_[np.cos(0.5 * theta), np.sin(0.5 * theta) * np.asarray(rotvec) / theta]
+    """Unit quaternion of a rotation vector θu (rad): (3,) → (4,), or a stack (N, 3) → (N, 4),
+    each row by the same operations whatever N is."""
+    r = np.asarray(rotvec, dtype=float)
+    rows = r.reshape(-1, 3)
+    theta = np.sqrt(np.matmul(rows[:, None, :], rows[:, :, None])[:, 0, 0])
+    out = np.empty((rows.shape[0], 4))
+    small = theta < 1e-15
+    big = ~small
+    half = 0.5 * theta[big]
+    out[big, 0] = np.cos(half)
+    out[big, 1:] = np.sin(half)[:, None] * rows[big] / theta[big, None]
+    if small.any():
+        out[small, 0] = 1.0
+        out[small, 1:] = 0.5 * rows[small]
+        out[small] /= np.sqrt(1.0 + 0.25 * theta[small] * theta[small])[:, None]
+    return out[0] if r.ndim == 1 else out
 
 
 def quaternion_angle(q1: np.ndarray, q2: np.ndarray) -> np.ndarray:

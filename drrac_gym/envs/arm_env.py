@@ -25,7 +25,7 @@ from gymnasium import spaces
 from drrac_gym import validation as check
 from drrac_gym.control import LAW_NAMES, SINGULAR_BAND, TORQUE_HOLDS, ArmController
 from drrac_gym.control.rotations import quat_to_mat
-from drrac_gym.envs.outcome import MUJOCO_WARNINGS, observe, outcome
+from drrac_gym.envs.batch_step import MUJOCO_WARNINGS, command, observe, outcome
 from drrac_gym.envs.tick_loop import FAILURE_JOINT_SPEED, TickLoop, TickRecords
 from drrac_gym.errors import InvalidArgumentError
 from drrac_gym.gl import require_display
@@ -218,27 +218,17 @@ class ArmEnv(gym.Env):
     def step(
         self, action: Any
     ) -> tuple[np.ndarray | dict[str, np.ndarray], float, bool, bool, dict[str, Any]]:
-        clipped, previous_target = self._command(action)
-        records, failed = self.tick_loop.run(self.target[None])
-        return self._outcome(records, failed, np.array([clipped]), previous_target[None])
-
-    def _command(self, action: Any) -> tuple[bool, np.ndarray]:
-        """The first half of :meth:`step`: the checked action sets the target; returns whether the
-        action was clipped and the previous target."""
         a = check.finite_vector("action", action, self.action_space.shape[0])
-        clipped = bool(np.any(np.abs(a) > 1.0))
-        if clipped:
-            a = np.clip(a, -1.0, 1.0)
-        previous_target = self.target
-        self.target = self.task.target_from_action(a, self.goal, self.target)
-        return clipped, previous_target
+        clipped, previous_target = command([self], a[None])
+        records, failed = self.tick_loop.run(self.target[None])
+        return self._outcome(records, failed, clipped, previous_target)
 
     def _outcome(
         self, records: TickRecords, failed: np.ndarray, clipped: np.ndarray,
         previous_target: np.ndarray
     ) -> tuple[np.ndarray | dict[str, np.ndarray], float, bool, bool, dict[str, Any]]:
         """The second half of :meth:`step`, once the ticks have run (the batch-of-one arrays of
-        :func:`~drrac_gym.envs.outcome.outcome`): observation, reward, flags and info."""
+        :func:`~drrac_gym.envs.batch_step.outcome`): observation, reward, flags and info."""
         obs, rewards, terminated, truncated, infos = outcome(
             [self], self.controller, self._row, records, failed, clipped, previous_target)
         info = infos[0]

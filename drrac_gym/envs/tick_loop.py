@@ -22,6 +22,7 @@ import mujoco
 import numpy as np
 
 from drrac_gym.control import BatchArmController, torque_limits
+from drrac_gym.control.command import row_dot
 
 __all__ = ["FAILURE_JOINT_SPEED", "TickLoop", "TickRecords"]
 
@@ -79,11 +80,6 @@ class TickRecords(NamedTuple):
             info["saturated"] = self.saturated
         info["valid"] = self.valid
         return info
-
-
-def _dot(u: np.ndarray) -> np.ndarray:
-    """uᵀu per row of (N, n), each as one BLAS dot product (the bits of ``u[i] @ u[i]``)."""
-    return np.matmul(u[:, None, :], u[:, :, None])[:, 0, 0]
 
 
 class TickLoop:
@@ -156,7 +152,8 @@ class TickLoop:
         for k in range(self.ticks_per_step):
             out = ctl.command_batch(targets)
             law = out.law
-            ok = _dot(ctl.qvel + dt * out.qdd) < _FAILURE_SPEED2
+            step = ctl.qvel + dt * out.qdd
+            ok = row_dot(step, step) < _FAILURE_SPEED2
             if law.failed.any():
                 ok &= ~law.failed
             if not ok.all():
@@ -168,7 +165,7 @@ class TickLoop:
             sigma[:, k], vt[:, k], rho[:, k] = law.sigma, law.Vt, law.rho
             qacc[:, k], limit[:, k] = out.qdd, ctl.limit
             torque[:, k] = ctl.physics(out.qdd, running)
-            ok = (_dot(ctl.qvel) < _FAILURE_SPEED2) & (ctl.unstable == bad0)
+            ok = (row_dot(ctl.qvel, ctl.qvel) < _FAILURE_SPEED2) & (ctl.unstable == bad0)
             if not ok.all():
                 failed |= running & ~ok
                 running &= ok

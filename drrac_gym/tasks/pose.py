@@ -9,6 +9,7 @@ import numpy as np
 
 from drrac_gym import validation as check
 from drrac_gym.control import PoseSpace, orientation_error
+from drrac_gym.control.command import row_dot
 from drrac_gym.control.rotations import (
     quat_conjugate,
     quat_multiply,
@@ -61,17 +62,19 @@ class PoseTask(PositionTask):
         x[3:] /= norm if x[3] >= 0.0 else -norm
         return x
 
-    def target_from_action(self, action: np.ndarray, goal: np.ndarray, target: np.ndarray
-                           ) -> np.ndarray:
-        position = super().target_from_action(action, goal, target)
-        a = action[3:]
+    def targets_from_actions(self, actions: np.ndarray, goals: np.ndarray, targets: np.ndarray
+                             ) -> np.ndarray:
+        position = super().targets_from_actions(actions, goals, targets)
+        a = actions[:, 3:]
         if self.action_mode == "absolute":
-            quat = rotvec_to_quat(np.pi * a / max(1.0, float(np.linalg.norm(a))))
+            norm = np.sqrt(row_dot(a, a))
+            quat = rotvec_to_quat(np.pi * a / np.maximum(1.0, norm)[:, None])
         else:
-            ref = goal[3:] if self.action_mode == "goal_offset" else target[3:]
+            ref = goals[:, 3:] if self.action_mode == "goal_offset" else targets[:, 3:]
             quat = quat_multiply(rotvec_to_quat(self.rotation_scale * a), ref)
-        quat /= np.linalg.norm(quat)
-        return np.r_[position, -quat if quat[0] < 0.0 else quat]
+        quat /= np.sqrt(row_dot(quat, quat))[:, None]
+        np.negative(quat, out=quat, where=quat[:, :1] < 0.0)
+        return np.concatenate([position, quat], axis=1)
 
     def action_from_target(self, target: np.ndarray, goal: np.ndarray, previous: np.ndarray
                            ) -> np.ndarray:
@@ -104,7 +107,6 @@ class PoseTask(PositionTask):
         goal_quat, quat = goals[:, 3:], x[:, 3:]
         e_o = orientation_error(goal_quat, quat, self.space.form)
         qe = quat_multiply(goal_quat, quat_conjugate(quat))[:, 1:]
-        s = np.sqrt(np.matmul(qe[:, None, :], qe[:, :, None])[:, 0, 0])
-        c = np.abs(np.matmul(goal_quat[:, None, :], quat[:, :, None])[:, 0, 0])
+        s, c = np.sqrt(row_dot(qe, qe)), np.abs(row_dot(goal_quat, quat))
         angle = np.array([2.0 * math.atan2(a, b) for a, b in zip(s.tolist(), c.tolist())])
         return [quat, goal_quat, e_o], {"ee_quat": quat.copy(), "orientation_error": angle}

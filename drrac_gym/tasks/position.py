@@ -64,14 +64,23 @@ class PositionTask:
 
     def target_from_action(self, action: np.ndarray, goal: np.ndarray, target: np.ndarray
                            ) -> np.ndarray:
-        """The target commanded by a clipped ``action``, given the goal and previous target."""
+        """The target commanded by a clipped ``action``, given the goal and previous target
+        (:meth:`targets_from_actions` for one)."""
+        return self.targets_from_actions(action[None], goal[None], target[None])[0]
+
+    def targets_from_actions(self, actions: np.ndarray, goals: np.ndarray, targets: np.ndarray
+                             ) -> np.ndarray:
+        """The targets (N, target_size) commanded by N clipped ``actions`` (N, action_dim), given
+        the goals and previous targets (N, target_size); each row by the same operations,
+        whatever N is."""
         p = self.box_low.size
+        a = actions[:, :p]
         if self.action_mode == "absolute":
-            new = self._box_center + self._box_half * action[:p]
+            new = self._box_center + self._box_half * a
         elif self.action_mode == "goal_offset":
-            new = goal[:p] + self.action_scale * action[:p]
+            new = goals[:, :p] + self.action_scale * a
         else:
-            new = target[:p] + self.action_scale * action[:p]
+            new = targets[:, :p] + self.action_scale * a
         return np.clip(new, self.box_low, self.box_high)
 
     def action_from_target(self, target: np.ndarray, goal: np.ndarray, previous: np.ndarray

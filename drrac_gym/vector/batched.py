@@ -37,7 +37,7 @@ from gymnasium.vector.utils import batch_space, concatenate, create_empty_array
 from drrac_gym import validation as check
 from drrac_gym.control import ArmController, BatchArmController, available_cores
 from drrac_gym.envs.arm_env import ArmEnv
-from drrac_gym.envs.outcome import outcome
+from drrac_gym.envs.batch_step import command, outcome
 from drrac_gym.envs.tick_loop import TickLoop
 from drrac_gym.errors import InvalidArgumentError
 from drrac_gym.vector.infos import stack_infos
@@ -171,15 +171,13 @@ class ArmVectorEnv(VectorEnv, EzPickle):
             )
         running = ~self._autoreset
         arms = np.flatnonzero(running)
-        clipped = np.zeros(arms.size, dtype=bool)
-        previous = np.empty((arms.size, self.envs[0].target.size))
-        for k, i in enumerate(arms.tolist()):
-            clipped[k], previous[k] = self.envs[i]._command(actions[i])
+        stepped = [self.envs[i] for i in arms.tolist()]
+        if stepped:
+            clipped, previous = command(stepped, actions[arms])
         targets = np.stack([env.target for env in self.envs])
         records, failed = self.tick_loop.run(targets, running)
         infos: list[dict[str, Any]] = [{}] * self.num_envs
-        if arms.size:
-            stepped = [self.envs[i] for i in arms.tolist()]
+        if stepped:
             obs, rewards, terminations, truncations, outcomes = outcome(
                 stepped, self.controller, arms, records.rows(arms), failed[arms], clipped, previous)
             for k, i in enumerate(arms.tolist()):

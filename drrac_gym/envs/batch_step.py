@@ -1,7 +1,8 @@
-"""An env step's observation, reward and info for N sub-envs at once, from their batch's buffers.
+"""An env step's Python for N sub-envs at once: the actions' targets before the ticks
+(:func:`command`), the observation, reward and info after them (:func:`outcome`).
 
 The single env is a batch of one: :class:`~drrac_gym.envs.arm_env.ArmEnv` and the batched vector
-env (:mod:`drrac_gym.vector.batched`) both call :func:`observe` and :func:`outcome`, so a sub-env
+env (:mod:`drrac_gym.vector.batched`) both call these functions, so a sub-env
 gets the bits it would get alone. Every quantity is computed row by row with operations whose
 result for a row does not depend on the other rows (element-wise ufuncs, a BLAS dot product per
 row, reductions along a row); what has no batched form (σ of each final Jacobian through LAPACK,
@@ -20,13 +21,15 @@ from typing import TYPE_CHECKING, Any
 import mujoco
 import numpy as np
 
+from drrac_gym import validation as check
 from drrac_gym.control import BatchArmController, singular_values
+from drrac_gym.control.command import row_dot
 from drrac_gym.envs.tick_loop import TickRecords
 
 if TYPE_CHECKING:
     from drrac_gym.envs.arm_env import ArmEnv
 
-__all__ = ["MUJOCO_WARNINGS", "observe", "outcome"]
+__all__ = ["MUJOCO_WARNINGS", "command", "observe", "outcome"]
 
 #: MuJoCo's warnings (``mjtWarning``, lower case without the prefix), as ``info["mujoco_warnings"]``
 #: reports them.
@@ -36,10 +39,21 @@ MUJOCO_WARNINGS = tuple(
 )
 
 
-def row_dot(u: np.ndarray, v: np.ndarray) -> np.ndarray:
-    """uᵀv per row of (N, k) stacks, each as one BLAS dot product (the bits of ``u[i] @ v[i]``
-    and of ``np.linalg.norm(u[i]) ** 2`` for u = v)."""
-    return np.matmul(u[:, None, :], v[:, :, None])[:, 0, 0]
+def command(envs: Sequence[ArmEnv], actions: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """The first half of a step: the actions (N, action_dim) set the sub-envs' targets, each
+    clipped to [−1, 1] (``ValueError`` naming ``action`` for a non-finite one, before any target
+    changes). Returns which actions were clipped (N,) and the targets before (N, target_size)."""
+    a = np.asarray(actions, dtype=float)
+    if not np.isfinite(a).all():
+        for row in a:
+            check.finite_vector("action", row, a.shape[1])
+    clipped = np.any(np.abs(a) > 1.0, axis=1)
+    a = np.clip(a, -1.0, 1.0)
+    previous = np.stack([env.target for env in envs])
+    goals = np.stack([env.goal for env in envs])
+    for env, target in zip(envs, envs[0].task.targets_from_actions(a, goals, previous)):
+        env.target = target
+    return clipped, previous
 
 
 def observe(envs: Sequence[ArmEnv], ctl: BatchArmController, rows: np.ndarray,
@@ -51,8 +65,11 @@ def observe(envs: Sequence[ArmEnv], ctl: BatchArmController, rows: np.ndarray,
     x = ctl.task_space.state(ctl.xpos[rows], ctl.xquat[rows], ctl.base)
     jj = ctl.jj[rows]
     jac = jj[:, ctl._task_rows][:, :, ctl.driven]
-    sigma = [singular_values(j) for j in jac]
-    sigma_min = np.array([s[-1] for s in sigma])
+    try:  # one LAPACK gesdd per arm, in one call
+        sigma = np.linalg.svd(jac, compute_uv=False)
+    except np.linalg.LinAlgError:
+        sigma = np.array([singular_values(j) for j in jac])
+    sigma_min = sigma[:, -1]
     qpos, qvel = ctl.qpos[rows], ctl.qvel[rows]
     goals = np.stack([env.goal for env in envs])
     ee, goal_pos = x[:, :p], goals[:, :p]
@@ -69,20 +86,23 @@ def observe(envs: Sequence[ArmEnv], ctl: BatchArmController, rows: np.ndarray,
     distance = np.sqrt(row_dot(ee - goal_pos, ee - goal_pos))
     optimal = np.array([env.optimal_distance for env in envs], dtype=float)
     success = ~failed & (distance - optimal < first.success_tolerance)
+    targets = np.stack([env.target for env in envs])
+    warnings = (np.stack([env.data.warning.number for env in envs]) - 1).tolist()
+    distances, optimals = distance.tolist(), optimal.tolist()
+    successes, failures = success.tolist(), failed.tolist()
     infos = []
     for i, env in enumerate(envs):
-        warnings = env.data.warning.number
         info = {
             "ee": ee[i],
             "goal": goals[i],
-            "target": env.target.copy(),
+            "target": targets[i],
             "sigma": sigma[i],
             "rho": ctl.rho(sigma_min[i]),
-            "distance": float(distance[i]),
-            "optimal_distance": float(optimal[i]),
-            "is_success": bool(success[i]),
-            "numerical_failure": bool(failed[i]),
-            "mujoco_warnings": dict(zip(MUJOCO_WARNINGS, (warnings - 1).tolist())),
+            "distance": distances[i],
+            "optimal_distance": optimals[i],
+            "is_success": successes[i],
+            "numerical_failure": failures[i],
+            "mujoco_warnings": dict(zip(MUJOCO_WARNINGS, warnings[i])),
         }
         for key, value in extra_info.items():
             info[key] = float(value[i]) if value.ndim == 1 else value[i]
