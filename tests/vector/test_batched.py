@@ -222,3 +222,23 @@ def test_bad_calls_are_refused_and_the_env_stays_usable():
     obs, *_ = venv.step(np.zeros((2, 2)))
     assert np.isfinite(obs).all()
     venv.close()
+
+
+def test_a_non_finite_action_changes_no_sub_env_target():
+    """The actions are checked for all sub-envs before any target moves, so a refused step leaves
+    the batch where it was: the next step gives what a fresh batch gives."""
+    refused, fresh = (make_vec("drrac_gym/Puma560Pose-v1", num_envs=3) for _ in range(2))
+    for venv in (refused, fresh):
+        venv.reset(seed=4)
+    actions = np.random.default_rng(0).uniform(-1.0, 1.0, (3, 6))
+    bad = actions.copy()
+    bad[2, 4] = np.inf
+    before = [env.target.copy() for env in refused.envs]
+    with pytest.raises(ValueError, match="action"):
+        refused.step(bad)
+    for env, target in zip(refused.envs, before):
+        np.testing.assert_array_equal(env.target, target)
+    for a, b in zip(refused.step(actions)[:2], fresh.step(actions)[:2]):
+        np.testing.assert_array_equal(a, b)
+    refused.close()
+    fresh.close()
