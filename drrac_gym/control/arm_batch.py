@@ -62,7 +62,7 @@ class BatchOutput(NamedTuple):
     qdd: np.ndarray
 
 
-def _index(indices: np.ndarray) -> slice | np.ndarray:
+def index_of(indices: np.ndarray) -> slice | np.ndarray:
     """A slice for a contiguous run of indices (NumPy then returns views, not copies)."""
     if indices.size and np.array_equal(indices, np.arange(indices[0], indices[0] + indices.size)):
         return slice(int(indices[0]), int(indices[0]) + indices.size)
@@ -237,12 +237,12 @@ class BatchArmController:
         self.unstable = np.zeros(N, dtype=np.int32)
         self._torque = np.zeros((N, nv))
         self._all_driven = self.held.size == 0
-        self._driven_ix, self._held_ix = _index(self.driven), _index(self.held)
-        task_rows = _index(np.asarray(ts.rows))
+        self._driven_ix, self._held_ix = index_of(self.driven), index_of(self.held)
+        task_rows = index_of(np.asarray(ts.rows))
         both_slices = isinstance(task_rows, slice) and isinstance(self._driven_ix, slice)
         self._jac_task = self.jj[:, task_rows, self._driven_ix] if both_slices else None
         self._task_rows = task_rows
-        self._xdot_rows, self._jdq_rows = task_rows, _index(np.asarray(ts.rows) + rows)
+        self._xdot_rows, self._jdq_rows = task_rows, index_of(np.asarray(ts.rows) + rows)
         self._position_rows = slice(0, ts.position_dim)
         self._kernel = None if python_physics else TICK
         self._run = None if python_physics else RUN

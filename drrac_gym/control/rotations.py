@@ -84,14 +84,18 @@ def rotvec_to_quat(rotvec: np.ndarray) -> np.ndarray:
     theta = np.sqrt(np.matmul(rows[:, None, :], rows[:, :, None])[:, 0, 0])
     out = np.empty((rows.shape[0], 4))
     small = theta < 1e-15
-    big = ~small
-    half = 0.5 * theta[big]
-    out[big, 0] = np.cos(half)
-    out[big, 1:] = np.sin(half)[:, None] * rows[big] / theta[big, None]
     if small.any():
+        big = ~small
+        half = 0.5 * theta[big]
+        out[big, 0] = np.cos(half)
+        out[big, 1:] = np.sin(half)[:, None] * rows[big] / theta[big, None]
         out[small, 0] = 1.0
         out[small, 1:] = 0.5 * rows[small]
         out[small] /= np.sqrt(1.0 + 0.25 * theta[small] * theta[small])[:, None]
+    else:
+        half = 0.5 * theta
+        out[:, 0] = np.cos(half)
+        out[:, 1:] = np.sin(half)[:, None] * rows / theta[:, None]
     return out[0] if r.ndim == 1 else out
 
 

@@ -136,7 +136,7 @@ class ArmEnv(gym.Env):
             torque_hold=torque_hold,
         )
         self.tick_loop = TickLoop(self.controller, self.ticks_per_step)
-        self._row = np.zeros(1, dtype=np.intp)
+        self._row = slice(0, 1)
         self.control_period = self.controller.control_period
         self.substeps = self.controller.substeps
         self.dt = self.control_period * self.ticks_per_step

@@ -8,8 +8,8 @@ result for a row does not depend on the other rows (element-wise ufuncs, a BLAS 
 row, reductions along a row); what has no batched form (σ of each final Jacobian through LAPACK,
 the info dicts) runs per sub-env.
 
-``envs`` are sub-envs of one kind (same class and settings); ``rows`` are their rows in the
-batch controller ``ctl``'s measurement buffer, which is current (measured after the step's last
+``envs`` are sub-envs of one kind (same class and settings); ``rows`` (a slice where they are
+contiguous, else indices) are their rows in the batch controller ``ctl``'s measurement buffer, which is current (measured after the step's last
 tick, or after a reset).
 """
 
@@ -26,6 +26,12 @@ from drrac_gym.control import BatchArmController, singular_values
 from drrac_gym.control.command import row_dot
 from drrac_gym.envs.tick_loop import TickRecords
 
+try:  # NumPy's gufunc behind np.linalg.svd(compute_uv=False), without its per-call wrapper
+    from numpy.linalg._umath_linalg import svd as _singular_values
+except ImportError:  # pragma: no cover (another NumPy layout)
+    def _singular_values(jac: np.ndarray, signature: str) -> np.ndarray:
+        return np.linalg.svd(jac, compute_uv=False)
+
 if TYPE_CHECKING:
     from drrac_gym.envs.arm_env import ArmEnv
 
@@ -39,6 +45,12 @@ MUJOCO_WARNINGS = tuple(
 )
 
 
+def _stack(arrays: list[np.ndarray]) -> np.ndarray:
+    """``np.stack(arrays)``; for one array, a view of it with a leading axis of one (the same
+    values, without ``np.stack``'s cost for the single env)."""
+    return arrays[0][None] if len(arrays) == 1 else np.stack(arrays)
+
+
 def command(envs: Sequence[ArmEnv], actions: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
     """The first half of a step: the actions (N, action_dim) set the sub-envs' targets, each
     clipped to [−1, 1] (``ValueError`` naming ``action`` for a non-finite one, before any target
@@ -48,30 +60,31 @@ def command(envs: Sequence[ArmEnv], actions: np.ndarray) -> tuple[np.ndarray, np
         for row in a:
             check.finite_vector("action", row, a.shape[1])
     clipped = np.any(np.abs(a) > 1.0, axis=1)
-    a = np.clip(a, -1.0, 1.0)
-    previous = np.stack([env.target for env in envs])
-    goals = np.stack([env.goal for env in envs])
+    if clipped.any():
+        a = np.minimum(np.maximum(a, -1.0), 1.0)
+    previous = _stack([env.target for env in envs]).copy()
+    goals = _stack([env.goal for env in envs])
     for env, target in zip(envs, envs[0].task.targets_from_actions(a, goals, previous)):
         env.target = target
     return clipped, previous
 
 
-def observe(envs: Sequence[ArmEnv], ctl: BatchArmController, rows: np.ndarray,
+def observe(envs: Sequence[ArmEnv], ctl: BatchArmController, rows: slice | np.ndarray,
             failed: np.ndarray) -> tuple[list[Any], list[dict[str, Any]]]:
     """The observations and the state part of the infos of ``envs`` (``failed`` (N,) bool: the
     step failed numerically)."""
     first = envs[0]
     task, p = first.task, first.position_dim
     x = ctl.task_space.state(ctl.xpos[rows], ctl.xquat[rows], ctl.base)
-    jj = ctl.jj[rows]
-    jac = jj[:, ctl._task_rows][:, :, ctl.driven]
-    try:  # one LAPACK gesdd per arm, in one call
-        sigma = np.linalg.svd(jac, compute_uv=False)
-    except np.linalg.LinAlgError:
+    jac = (ctl._jac_task[rows] if ctl._jac_task is not None
+           else ctl.jj[rows][:, ctl._task_rows][:, :, ctl.driven])
+    with np.errstate(invalid="ignore"):  # one LAPACK gesdd per arm, in one call
+        sigma = _singular_values(jac, signature="d->d")
+    if not np.isfinite(sigma).all():
         sigma = np.array([singular_values(j) for j in jac])
     sigma_min = sigma[:, -1]
     qpos, qvel = ctl.qpos[rows], ctl.qvel[rows]
-    goals = np.stack([env.goal for env in envs])
+    goals = _stack([env.goal for env in envs]).copy()
     ee, goal_pos = x[:, :p], goals[:, :p]
     extra_obs, extra_info = task.observe_extra(x, goals)
     cos, sin = np.cos(qpos), np.sin(qpos)
@@ -86,8 +99,8 @@ def observe(envs: Sequence[ArmEnv], ctl: BatchArmController, rows: np.ndarray,
     distance = np.sqrt(row_dot(ee - goal_pos, ee - goal_pos))
     optimal = np.array([env.optimal_distance for env in envs], dtype=float)
     success = ~failed & (distance - optimal < first.success_tolerance)
-    targets = np.stack([env.target for env in envs])
-    warnings = (np.stack([env.data.warning.number for env in envs]) - 1).tolist()
+    targets = _stack([env.target for env in envs]).copy()
+    warnings = (_stack([env.data.warning.number for env in envs]) - 1).tolist()
     distances, optimals = distance.tolist(), optimal.tolist()
     successes, failures = success.tolist(), failed.tolist()
     infos = []
@@ -110,7 +123,7 @@ def observe(envs: Sequence[ArmEnv], ctl: BatchArmController, rows: np.ndarray,
     return observations, infos
 
 
-def outcome(envs: Sequence[ArmEnv], ctl: BatchArmController, rows: np.ndarray,
+def outcome(envs: Sequence[ArmEnv], ctl: BatchArmController, rows: slice | np.ndarray,
             records: TickRecords, failed: np.ndarray, clipped: np.ndarray, previous: np.ndarray
             ) -> tuple[list[Any], np.ndarray, np.ndarray, np.ndarray, list[dict[str, Any]]]:
     """Observations, rewards (N,), terminated (N,), truncated (N,) and infos of ``envs`` after a
@@ -119,12 +132,12 @@ def outcome(envs: Sequence[ArmEnv], ctl: BatchArmController, rows: np.ndarray,
     first = envs[0]
     observations, infos = observe(envs, ctl, rows, failed)
     valid = records.valid
-    n_valid = np.count_nonzero(valid, axis=1)
+    n_valid = valid.sum(axis=1)
     in_band = (records.sigma[..., -1] < first.singular_band) & valid
     speed = np.sum(records.singular_speed[..., -1] * in_band, axis=1)
     degenerate = np.divide(speed, n_valid, out=np.zeros_like(speed), where=n_valid > 0)
     p = first.position_dim
-    targets = np.stack([env.target for env in envs])
+    targets = _stack([env.target for env in envs])
     jump = targets[:, :p] - previous[:, :p]
     jump = np.sqrt(row_dot(jump, jump))
     distance = np.array([info["distance"] for info in infos])
@@ -138,7 +151,7 @@ def outcome(envs: Sequence[ArmEnv], ctl: BatchArmController, rows: np.ndarray,
     rewards = np.zeros(len(envs))
     for term in terms.values():
         rewards += term
-    contacts = np.count_nonzero(records.joint_limit.any(axis=2), axis=1)
+    contacts = records.joint_limit.any(axis=2).sum(axis=1)
     for i, info in enumerate(infos):
         for key, term in terms.items():
             info[key] = float(term[i])

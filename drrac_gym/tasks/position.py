@@ -81,7 +81,7 @@ class PositionTask:
             new = goals[:, :p] + self.action_scale * a
         else:
             new = targets[:, :p] + self.action_scale * a
-        return np.clip(new, self.box_low, self.box_high)
+        return np.minimum(np.maximum(new, self.box_low), self.box_high)
 
     def action_from_target(self, target: np.ndarray, goal: np.ndarray, previous: np.ndarray
                            ) -> np.ndarray:

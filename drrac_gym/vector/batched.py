@@ -36,6 +36,7 @@ from gymnasium.vector.utils import batch_space, concatenate, create_empty_array
 
 from drrac_gym import validation as check
 from drrac_gym.control import ArmController, BatchArmController, available_cores
+from drrac_gym.control.arm_batch import index_of
 from drrac_gym.envs.arm_env import ArmEnv
 from drrac_gym.envs.batch_step import command, outcome
 from drrac_gym.envs.tick_loop import TickLoop
@@ -178,8 +179,9 @@ class ArmVectorEnv(VectorEnv, EzPickle):
         records, failed = self.tick_loop.run(targets, running)
         infos: list[dict[str, Any]] = [{}] * self.num_envs
         if stepped:
+            rows = index_of(arms)
             obs, rewards, terminations, truncations, outcomes = outcome(
-                stepped, self.controller, arms, records.rows(arms), failed[arms], clipped, previous)
+                stepped, self.controller, rows, records.rows(rows), failed[rows], clipped, previous)
             for k, i in enumerate(arms.tolist()):
                 self._elapsed[i] += 1
                 truncated = bool(truncations[k]) or (
