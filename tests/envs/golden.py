@@ -1,7 +1,8 @@
 """Recorded rollouts of every env × controller × torque hold, for bit-for-bit regression checks.
 
 ``python -m tests.envs.golden record`` writes ``tests/envs/data/rollouts.npz`` from the code as it
-stands; ``tests/envs/test_golden_rollouts.py`` replays the same seeds and actions and requires
+stands, and ``python -m tests.envs.golden compare [FILE]`` prints the largest deviation per key
+from a recording (a recording with the info digests makes "info" 1.0 where any tick moved); ``tests/envs/test_golden_rollouts.py`` replays the same seeds and actions and requires
 every observation, reward, flag and info entry (the tick arrays included) to be equal to the last
 bit. Only the public API is used (``gym.make``, ``reset``, ``step``), so the recording survives a
 rewrite of the internals; it was first made on commit 2a75581, before the robot / task /
@@ -126,9 +127,31 @@ def record_all() -> dict[str, np.ndarray]:
     return arrays
 
 
+def largest_deviations(recorded: Any) -> dict[str, tuple[float, str]]:
+    """Per key (obs, reward, flags, info), the largest deviation of the code as it stands from a
+    recording (an ``np.load`` of a rollouts file) and the case it is in: the absolute difference
+    for floats, 1.0 if anything else differs."""
+    worst: dict[str, tuple[float, str]] = {}
+    for name, value in record_all().items():
+        case, key = name.rsplit(":", 1)
+        expected = recorded[name]
+        if value.dtype.kind == "f" and value.shape == expected.shape:
+            deviation = float(np.max(np.abs(value - expected), initial=0.0))
+        else:
+            deviation = 0.0 if np.array_equal(value, expected) else 1.0
+        if deviation > worst.get(key, (0.0, ""))[0] or key not in worst:
+            worst[key] = (deviation, case if deviation else "")
+    return worst
+
+
 if __name__ == "__main__":
-    if sys.argv[1:] != ["record"]:
-        sys.exit("usage: python -m tests.envs.golden record")
-    DATA.parent.mkdir(exist_ok=True)
-    np.savez_compressed(DATA, **record_all())
-    print(f"wrote {DATA}")
+    if sys.argv[1:] == ["record"]:
+        DATA.parent.mkdir(exist_ok=True)
+        np.savez_compressed(DATA, **record_all())
+        print(f"wrote {DATA}")
+    elif len(sys.argv) in (2, 3) and sys.argv[1] == "compare":
+        for key, (deviation, case) in largest_deviations(np.load(sys.argv[2] if len(sys.argv) == 3
+                                                                  else DATA)).items():
+            print(f"{key}: largest deviation {deviation:.3g}" + (f" ({case})" if case else ""))
+    else:
+        sys.exit("usage: python -m tests.envs.golden record | compare [ROLLOUTS.npz]")
