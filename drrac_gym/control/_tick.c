@@ -179,17 +179,59 @@ static int over_arms(arm_fn fn, const void *ctx, Py_ssize_t n, long nthreads) {
     return failed ? -1 : 0;
 }
 
-static int get_buffer(PyObject *obj, Py_buffer *view, Py_ssize_t count, Py_ssize_t itemsize,
-                      int writable, const char *name) {
-    int flags = PyBUF_C_CONTIGUOUS | (writable ? PyBUF_WRITABLE : 0);
-    if (PyObject_GetBuffer(obj, view, flags) < 0) return -1;
-    if (view->itemsize != itemsize || view->len != count * itemsize) {
-        PyBuffer_Release(view);
-        PyErr_Format(PyExc_ValueError, "tick: %s must hold %zd contiguous items of %zd bytes",
-                     name, count, itemsize);
+/* `fn` called with `nargs` arguments where it takes `want`, after bind(): 0, or -1 with the
+ * Python error set. */
+static int check_call(const char *fn, Py_ssize_t nargs, Py_ssize_t want) {
+    if (nargs != want) {
+        PyErr_Format(PyExc_TypeError, "%s takes %zd arguments", fn, want);
+        return -1;
+    }
+    if (!step1) {
+        PyErr_Format(PyExc_RuntimeError, "%s: bind() the MuJoCo functions first", fn);
         return -1;
     }
     return 0;
+}
+
+/* args[k] as C-contiguous buffers b[k] of count[k] items of size[k] bytes, for first <= k < last
+ * (writable from k = writable_from on). *held counts the buffers taken, for their release. */
+static int get_buffers(const char *fn, PyObject *const *args, Py_buffer *b, int first, int last,
+                       const Py_ssize_t *count, const Py_ssize_t *size, int writable_from,
+                       const char *const *names, int *held) {
+    for (int k = first; k < last; k++) {
+        int flags = PyBUF_C_CONTIGUOUS | (k >= writable_from ? PyBUF_WRITABLE : 0);
+        if (PyObject_GetBuffer(args[k], &b[k], flags) < 0) return -1;
+        *held = k + 1;
+        if (b[k].itemsize != size[k] || b[k].len != count[k] * size[k]) {
+            PyErr_Format(PyExc_ValueError, "%s: %s must hold %zd contiguous items of %zd bytes",
+                         fn, names[k], count[k], size[k]);
+            return -1;
+        }
+    }
+    return 0;
+}
+
+/* Every arm has a model and a data, the first arm's nq and nv, and the site and its body. */
+static int check_arms(const char *fn, mjModel *const *mp, mjData *const *dp, Py_ssize_t n,
+                      long site, long body) {
+    for (Py_ssize_t i = 0; i < n; i++) {
+        if (!mp[i] || !dp[i] || mp[i]->nv != mp[0]->nv || mp[i]->nq != mp[0]->nq || site < 0
+            || site >= mp[i]->nsite || body < 0 || body >= mp[i]->nbody) {
+            PyErr_Format(PyExc_ValueError, "%s: every arm needs the same nq, nv and the site", fn);
+            return -1;
+        }
+    }
+    return 0;
+}
+
+/* over_arms without the GIL: 0, or -1 with the Python error set. */
+static int run_over_arms(const char *fn, arm_fn f, const void *ctx, Py_ssize_t n, long nthreads) {
+    int failed;
+    Py_BEGIN_ALLOW_THREADS
+    failed = over_arms(f, ctx, n, nthreads);
+    Py_END_ALLOW_THREADS
+    if (failed) PyErr_Format(PyExc_RuntimeError, "%s: a worker thread could not be joined", fn);
+    return failed;
 }
 
 #define NBUF 13
@@ -198,14 +240,7 @@ static int get_buffer(PyObject *obj, Py_buffer *view, Py_ssize_t count, Py_ssize
  * models, datas: uint64 (N,) addresses of each arm's mjModel and mjData (same nq, nv);
  * physics: uint8 (N,), the arms to step; qdd (N, nv) in; the others out (see work_t). */
 static PyObject *tick(PyObject *self, PyObject *const *args, Py_ssize_t nargs) {
-    if (nargs != NBUF + 6) {
-        PyErr_SetString(PyExc_TypeError, "tick takes 19 arguments");
-        return NULL;
-    }
-    if (!step1) {
-        PyErr_SetString(PyExc_RuntimeError, "tick: bind() the MuJoCo functions first");
-        return NULL;
-    }
+    if (check_call("tick", nargs, NBUF + 6) < 0) return NULL;
     long nsub = PyLong_AsLong(args[NBUF]);
     int recompute = PyObject_IsTrue(args[NBUF + 1]);
     long site = PyLong_AsLong(args[NBUF + 2]);
@@ -232,29 +267,13 @@ static PyObject *tick(PyObject *self, PyObject *const *args, Py_ssize_t nargs) {
     const Py_ssize_t size[NBUF] = {8, 8, 1, 8, 8, 8, 8, 8, 8, 8, 8, 1, 4};
     const char *names[NBUF] = {"models", "datas", "physics", "qdd", "torque", "jj", "xpos",
                                "xquat", "time", "qpos", "qvel", "limit", "unstable"};
-    for (int k = 1; k < NBUF; k++) {
-        if (get_buffer(args[k], &b[k], count[k], size[k], k >= 4, names[k]) < 0) goto done;
-        held = k + 1;
-    }
+    if (get_buffers("tick", args, b, 1, NBUF, count, size, 4, names, &held) < 0) goto done;
     mjData *const *dp = (mjData *const *)b[1].buf;
-    for (Py_ssize_t i = 0; i < n; i++) {
-        if (!mp[i] || !dp[i] || mp[i]->nv != nv || mp[i]->nq != nq || site >= mp[i]->nsite
-            || body >= mp[i]->nbody) {
-            PyErr_SetString(PyExc_ValueError, "tick: every arm needs the same nq, nv and the site");
-            goto done;
-        }
-    }
+    if (check_arms("tick", mp, dp, n, site, body) < 0) goto done;
     work_t w = {(mjModel **)mp, (mjData **)dp, b[2].buf, b[3].buf, b[4].buf, nsub, recompute,
                 (int)site, (int)body, rotation, rows, nv, nq, b[5].buf, b[6].buf, b[7].buf,
                 b[8].buf, b[9].buf, b[10].buf, b[11].buf, b[12].buf, 0, n};
-    int failed;
-    Py_BEGIN_ALLOW_THREADS
-    failed = over_arms(tick_arm, &w, n, nthreads);
-    Py_END_ALLOW_THREADS
-    if (failed) {
-        PyErr_SetString(PyExc_RuntimeError, "tick: a worker thread could not be joined");
-        goto done;
-    }
+    if (run_over_arms("tick", tick_arm, &w, n, nthreads) < 0) goto done;
     result = Py_None;
     Py_INCREF(result);
 done:
@@ -400,14 +419,7 @@ static void loop_arm(const void *ctx, Py_ssize_t i) {
  *     limit, unstable, r_time, r_x, r_qpos, r_qvel, r_sigma, r_vt, r_qacc, r_rho, r_torque,
  *     r_limit, r_valid, failed, nthreads): a step's ticks of N arms (see loop_t). */
 static PyObject *run(PyObject *self, PyObject *const *args, Py_ssize_t nargs) {
-    if (nargs != NRUN + 1) {
-        PyErr_SetString(PyExc_TypeError, "run takes 28 arguments");
-        return NULL;
-    }
-    if (!step1) {
-        PyErr_SetString(PyExc_RuntimeError, "run: bind() the MuJoCo functions first");
-        return NULL;
-    }
+    if (check_call("run", nargs, NRUN + 1) < 0) return NULL;
     long nthreads = PyLong_AsLong(args[NRUN]);
     if (PyErr_Occurred()) return NULL;
     Py_buffer b[NRUN];
@@ -447,19 +459,10 @@ static PyObject *run(PyObject *self, PyObject *const *args, Py_ssize_t nargs) {
         "jj", "xpos", "xquat", "time", "qpos", "qvel", "limit", "unstable", "r_time", "r_x",
         "r_qpos", "r_qvel", "r_sigma", "r_vt", "r_qacc", "r_rho", "r_torque", "r_limit",
         "r_valid", "failed"};
-    for (int k = 3; k < NRUN; k++) {
-        if (get_buffer(args[k], &b[k], count[k], size[k], k >= 7, names[k]) < 0) goto done;
-        held = k + 1;
-    }
+    if (get_buffers("run", args, b, 3, NRUN, count, size, 7, names, &held) < 0) goto done;
     mjData *const *dp = (mjData *const *)b[3].buf;
     int site = ic[I_SITE], body = ic[I_BODY];
-    for (Py_ssize_t i = 0; i < n; i++) {
-        if (!mp[i] || !dp[i] || mp[i]->nv != nv || mp[i]->nq != nq || site < 0
-            || site >= mp[i]->nsite || body < 0 || body >= mp[i]->nbody) {
-            PyErr_SetString(PyExc_ValueError, "run: every arm needs the same nq, nv and the site");
-            goto done;
-        }
-    }
+    if (check_arms("run", mp, dp, n, site, body) < 0) goto done;
     const int32_t *idx = ic + I_COUNT;
     L.models = (mjModel **)mp;
     L.datas = (mjData **)dp;
@@ -483,14 +486,7 @@ static PyObject *run(PyObject *self, PyObject *const *args, Py_ssize_t nargs) {
     L.r_time = b[15].buf, L.r_x = b[16].buf, L.r_qpos = b[17].buf, L.r_qvel = b[18].buf;
     L.r_sigma = b[19].buf, L.r_vt = b[20].buf, L.r_qacc = b[21].buf, L.r_rho = b[22].buf;
     L.r_torque = b[23].buf, L.r_limit = b[24].buf, L.r_valid = b[25].buf, L.failed = b[26].buf;
-    int failed;
-    Py_BEGIN_ALLOW_THREADS
-    failed = over_arms(loop_arm, &L, n, nthreads);
-    Py_END_ALLOW_THREADS
-    if (failed) {
-        PyErr_SetString(PyExc_RuntimeError, "run: a worker thread could not be joined");
-        goto done;
-    }
+    if (run_over_arms("run", loop_arm, &L, n, nthreads) < 0) goto done;
     result = Py_None;
     Py_INCREF(result);
 done:
