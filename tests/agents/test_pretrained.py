@@ -78,7 +78,7 @@ def test_shipped_policy_gives_the_sweep_s_rows_again(name):
     """The sweep's runs are deterministic: the shipped file, evaluated on the first held-out
     episodes, returns what the sweep stored for them. The sweep ran with the law in NumPy; the
     envs now run it compiled (``_law.h``), which agrees to round-off per tick, so the returns agree
-    to 1e-7 relative (the largest deviation over their first 5 episodes is 3e-9), not to the bit."""
+    to 1e-7 relative, not to the bit."""
     m = _manifest(name)
     stored = json.loads((LEARNED / m["sweep"]["folder"] / "result.json").read_text())["episodes"]
     rows = evaluate(_config(name, (pretrained_path(name),), episodes=2,

@@ -11,8 +11,8 @@ law moved into the compiled step (``_law.h``, issue 16): against the recording b
 deviations were 2.4e-15 in an observation and 2.3e-13 in a reward, every flag the same (the tick
 arrays in the info digests moved at round-off, and singular vectors may have flipped sign). It was
 recorded once more when the step's Python went batched (``drrac_gym/envs/batch_step.py``): every
-observation, reward and flag the same, the Pose envs' ``info["orientation_error"]`` moved by at most
-4.4e-16 rad (an ``atan2`` and a norm computed row by row).
+observation, reward and flag the same (``compare``); the Pose envs' info digests moved, their
+``info["orientation_error"]`` now from an ``atan2`` and a norm computed row by row.
 """
 
 from __future__ import annotations
