@@ -201,9 +201,9 @@ class TimedCall:
     def __init__(self, fn: Callable[..., object]) -> None:
         self.fn, self.total = fn, 0.0
 
-    def __call__(self, *args: object) -> object:
+    def __call__(self, *args: object, **kwargs: object) -> object:
         t0 = time.perf_counter()
-        out = self.fn(*args)
+        out = self.fn(*args, **kwargs)
         self.total += time.perf_counter() - t0
         return out
 

@@ -93,8 +93,10 @@ class EpisodeRecorder:
         """One step's ``info["ticks"]``."""
         self._ticks.append(ticks)
 
-    def compute(self, info: dict[str, Any]) -> dict[str, Any]:
-        """Metrics of the episode so far, with ``info`` as the last step's info."""
+    def compute(self, info: dict[str, Any],
+                trace: dict[str, np.ndarray] | None = None) -> dict[str, Any]:
+        """Metrics of the episode so far, with ``info`` as the last step's info; ``trace`` (as
+        :attr:`trace` gives it) in place of the ticks added, if given."""
         p = self._position_dim
         goal = np.asarray(info["goal"], dtype=float)
         kwargs: dict[str, Any] = {}
@@ -102,7 +104,7 @@ class EpisodeRecorder:
             kwargs["goal_quat"] = goal[p : p + 4]
             kwargs["final_ee_quat"] = info["ee_quat"]
         return episode_metrics(
-            self.trace,
+            self.trace if trace is None else trace,
             goal[:p],
             float(info["optimal_distance"]),
             control_period=self._control_period,

@@ -124,11 +124,13 @@ def observe(envs: Sequence[ArmEnv], ctl: BatchArmController, rows: slice | np.nd
 
 
 def outcome(envs: Sequence[ArmEnv], ctl: BatchArmController, rows: slice | np.ndarray,
-            records: TickRecords, failed: np.ndarray, clipped: np.ndarray, previous: np.ndarray
+            records: TickRecords, failed: np.ndarray, clipped: np.ndarray, previous: np.ndarray,
+            ticks: bool = True
             ) -> tuple[list[Any], np.ndarray, np.ndarray, np.ndarray, list[dict[str, Any]]]:
     """Observations, rewards (N,), terminated (N,), truncated (N,) and infos of ``envs`` after a
     step whose tick ``records`` have one row per sub-env, given which steps failed, which actions
-    were clipped and the targets before the step (N, target_size)."""
+    were clipped and the targets before the step (N, target_size); ``info["ticks"]`` unless
+    ``ticks`` is False."""
     first = envs[0]
     observations, infos = observe(envs, ctl, rows, failed)
     valid = records.valid
@@ -158,7 +160,8 @@ def outcome(envs: Sequence[ArmEnv], ctl: BatchArmController, rows: slice | np.nd
         info["action_clipped"] = bool(clipped[i])
         if first.report_joint_limits:
             info["joint_limit_contacts"] = int(contacts[i])
-        info["ticks"] = records.arm(i).as_info()
+        if ticks:
+            info["ticks"] = records.arm(i).as_info()
     zeros = np.zeros(len(envs), dtype=bool)
     if first.terminate_on_failure:
         return observations, rewards, failed.copy(), zeros, infos

@@ -65,20 +65,13 @@ class TickRecords(NamedTuple):
         return TickRecords(*(None if field is None else field[arms] for field in self))
 
     def as_info(self) -> dict[str, np.ndarray]:
-        """``info["ticks"]``: the contract keys (``sigma_min``, ``degenerate_speed`` derived)."""
-        info = {
-            "time": self.time, "ee": self.ee, "qpos": self.qpos, "qvel": self.qvel,
-            "sigma": self.sigma, "sigma_min": self.sigma[..., -1],
-            "singular_speed": self.singular_speed,
-            "degenerate_speed": self.singular_speed[..., -1],
-            "v_min": self.v_min, "qacc": self.qacc, "rho": self.rho, "torque": self.torque,
-            "joint_limit": self.joint_limit,
-        }
-        if self.ee_quat is not None:
-            info["ee_quat"] = self.ee_quat
-        if self.saturated is not None:
-            info["saturated"] = self.saturated
-        info["valid"] = self.valid
+        """``info["ticks"]``: the fields that are not None, and ``sigma_min`` and
+        ``degenerate_speed`` (the last columns of ``sigma`` and ``singular_speed``)."""
+        info = {name: value for name, value in zip(self._fields, self) if value is not None}
+        if self.sigma is not None:
+            info["sigma_min"] = self.sigma[..., -1]
+        if self.singular_speed is not None:
+            info["degenerate_speed"] = self.singular_speed[..., -1]
         return info
 
 

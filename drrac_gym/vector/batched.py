@@ -41,6 +41,7 @@ from drrac_gym.envs.arm_env import ArmEnv
 from drrac_gym.envs.batch_step import command, outcome
 from drrac_gym.envs.tick_loop import TickLoop
 from drrac_gym.errors import InvalidArgumentError
+from drrac_gym.vector.episodes import EpisodeTraces
 from drrac_gym.vector.infos import stack_infos
 from drrac_gym.wrappers import EpisodeRecorder
 
@@ -116,7 +117,8 @@ class ArmVectorEnv(VectorEnv, EzPickle):
         self.single_action_space = first.action_space
         self.observation_space = batch_space(self.single_observation_space, self.num_envs)
         self.action_space = batch_space(self.single_action_space, self.num_envs)
-        self._recorders = [EpisodeRecorder(e) for e in self.envs] if self.metrics else None
+        self._traces = (EpisodeTraces(EpisodeRecorder(first), self.num_envs, first.ticks_per_step,
+                                      self.max_episode_steps) if self.metrics else None)
         self._observations = create_empty_array(self.single_observation_space, self.num_envs)
         self._obs: list[Any] = [None] * self.num_envs
         self._rewards = np.zeros(self.num_envs)
@@ -180,8 +182,12 @@ class ArmVectorEnv(VectorEnv, EzPickle):
         infos: list[dict[str, Any]] = [{}] * self.num_envs
         if stepped:
             rows = index_of(arms)
+            stepped_records = records.rows(rows)
             obs, rewards, terminations, truncations, outcomes = outcome(
-                stepped, self.controller, rows, records.rows(rows), failed[rows], clipped, previous)
+                stepped, self.controller, rows, stepped_records, failed[rows], clipped, previous,
+                ticks=self.record_ticks)
+            if self._traces is not None:
+                self._traces.add(arms, stepped_records)
             for k, i in enumerate(arms.tolist()):
                 self._elapsed[i] += 1
                 truncated = bool(truncations[k]) or (
@@ -190,7 +196,9 @@ class ArmVectorEnv(VectorEnv, EzPickle):
                 self._obs[i] = obs[k]
                 self._rewards[i] = rewards[k]
                 self._terminations[i], self._truncations[i] = terminated, truncated
-                info = self._finish_info(i, outcomes[k], terminated or truncated)
+                info = outcomes[k]
+                if self._traces is not None and (terminated or truncated):
+                    info["episode_metrics"] = self._traces.compute(i, info)
                 if self.autoreset_mode == AutoresetMode.SAME_STEP and (terminated or truncated):
                     info = {"final_obs": obs[k], "final_info": info, **self._reset_one(i, None, None)}
                 infos[i] = info
@@ -225,19 +233,8 @@ class ArmVectorEnv(VectorEnv, EzPickle):
         env = self.envs[i]
         self._obs[i], info = env.reset(seed=seed, options=options)
         self._elapsed[i] = 0
-        if self._recorders is not None:
-            self._recorders[i].start()
-        return info
-
-    def _finish_info(self, i: int, info: dict[str, Any], done: bool) -> dict[str, Any]:
-        """The step info as the vector env reports it: episode metrics at the end, ticks only if
-        recorded."""
-        if self._recorders is not None:
-            self._recorders[i].add(info["ticks"])
-            if done:
-                info["episode_metrics"] = self._recorders[i].compute(info)
-        if not self.record_ticks:
-            del info["ticks"]
+        if self._traces is not None:
+            self._traces.start(i)
         return info
 
     def _batch_obs(self) -> Any:

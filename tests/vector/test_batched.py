@@ -101,18 +101,30 @@ def test_sub_env_i_is_the_single_env_bit_for_bit(env_id):
     venv.close()
 
 
+def without_ticks(value):
+    """A step result with the infos' ``ticks`` (and their masks) removed."""
+    if isinstance(value, dict):
+        return {k: without_ticks(v) for k, v in value.items() if k not in ("ticks", "_ticks")}
+    if isinstance(value, tuple):
+        return tuple(without_ticks(v) for v in value)
+    return value
+
+
+@pytest.mark.parametrize("record_ticks", [True, False])
 @pytest.mark.parametrize("mode", [AutoresetMode.NEXT_STEP, AutoresetMode.SAME_STEP])
 @pytest.mark.parametrize("env_id", ["drrac_gym/TwoLink-v1", "drrac_gym/Puma560Pose-v0"])
-def test_same_as_sync_vector_env_with_episode_metrics(env_id, mode):
-    """Everything, infos included (ticks recorded, episode metrics in-process), equals
+def test_same_as_sync_vector_env_with_episode_metrics(env_id, mode, record_ticks):
+    """Everything, infos included (ticks recorded or not, episode metrics in-process), equals
     SyncVectorEnv over EpisodeMetrics-wrapped single envs."""
-    venv = make_vec(env_id, record_ticks=True, autoreset_mode=mode)
+    venv = make_vec(env_id, record_ticks=record_ticks, autoreset_mode=mode)
     sync = gym.make_vec(env_id, num_envs=3, vectorization_mode="sync", wrappers=[EpisodeMetrics],
                         vector_kwargs={"autoreset_mode": mode})
     same(venv.reset(seed=3), without_zoo_keys(sync.reset(seed=3)))
     ended = 0
     for t, a in enumerate(actions(venv.action_space, gym.spec(env_id).max_episode_steps + 10)):
         out, ref = venv.step(a), without_zoo_keys(sync.step(a))
+        if not record_ticks:
+            ref = without_ticks(ref)
         same(out, ref, f"step {t}")
         infos = out[4].get("final_info", {}) if mode == AutoresetMode.SAME_STEP else out[4]
         ended += int(np.count_nonzero(infos.get("_episode_metrics", [])))
@@ -177,6 +189,23 @@ def test_a_failing_sub_env_is_rolled_back_and_reported_alone():
         assert np.isfinite(obs[i]).all()
         env.close()
     venv.close()
+
+
+def test_a_failed_episodes_metrics_are_the_single_envs():
+    """Undamped RAC under random actions fails numerically in some sub-envs: their episode
+    metrics (from the valid ticks only) equal those of EpisodeMetrics over the single env."""
+    venv = make_vec("drrac_gym/TwoLink-v0", controller="rac")
+    sync = gym.make_vec("drrac_gym/TwoLink-v0", num_envs=3, vectorization_mode="sync",
+                        wrappers=[EpisodeMetrics], controller="rac")
+    same(venv.reset(seed=0), without_zoo_keys(sync.reset(seed=0)))
+    failures = 0
+    for t, a in enumerate(actions(venv.action_space, 30)):
+        out = venv.step(a)
+        same(out, without_ticks(without_zoo_keys(sync.step(a))), f"step {t}")
+        failures += int(np.count_nonzero(out[4].get("numerical_failure", [])))
+    assert failures > 0
+    venv.close()
+    sync.close()
 
 
 def test_pickles_as_its_constructor_call():
