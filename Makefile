@@ -16,11 +16,11 @@ $(PY):
 	$(PYTHON) -m venv $(VENV)
 	$(PIP) install --quiet --disable-pip-version-check --upgrade pip
 
-$(VENV)/.base: pyproject.toml setup.py drrac_gym/control/_tick.c constraints.txt | $(PY)
+$(VENV)/.base: pyproject.toml setup.py drrac_gym/control/_tick.c drrac_gym/control/_law.h drrac_gym/control/_pool.h constraints.txt | $(PY)
 	$(PIP_INSTALL) -e .
 	touch $@
 
-$(VENV)/.dev: pyproject.toml setup.py drrac_gym/control/_tick.c constraints.txt | $(PY)
+$(VENV)/.dev: pyproject.toml setup.py drrac_gym/control/_tick.c drrac_gym/control/_law.h drrac_gym/control/_pool.h constraints.txt | $(PY)
 	$(PIP_INSTALL) torch==2.13.0
 	$(PIP_INSTALL) -e '.[train,dev]'
 	touch $@ $(VENV)/.base

@@ -17,7 +17,7 @@ def _mujoco_include() -> list[str]:
 
 setup(ext_modules=[
     Extension("drrac_gym.control._tick", ["drrac_gym/control/_tick.c"],
-              depends=["drrac_gym/control/_law.h"],
+              depends=["drrac_gym/control/_law.h", "drrac_gym/control/_pool.h"],
               include_dirs=_mujoco_include(), extra_compile_args=["-O2", "-pthread"],
               extra_link_args=["-pthread"], optional=True),
 ])

@@ -15,11 +15,14 @@ Batched env and bare physics alternate in chunks, so that load from other proces
 Python (action, observation, reward, info) and the infos' stacking, against the bare physics.
 
 Then the tick loop alone (the compiled step of N = 64 arms, without the sub-envs' Python) with 1
-and 2 threads: how far the threads scale where nothing serial is left.
+and 2 threads: how far the threads scale where nothing serial is left; and two processes of N/2
+arms each, started together, which share nothing but the machine: the ceiling of a second
+core for this work on this machine.
 
 Table 4: PPO's end-to-end training throughput (env steps/s of ``model.learn``, ``MlpPolicy``
 [64, 64], ``n_envs=16``, ``n_steps`` 256, one torch thread) through :class:`drrac_gym.vector.SB3VecEnv` over the
-batched env against Stable-Baselines3's ``SubprocVecEnv`` (16 worker processes).
+batched env against Stable-Baselines3's ``SubprocVecEnv`` (16 worker processes): the two models
+learn in turn, ``--batched-reps`` times ``--ppo-timesteps`` steps each; medians.
 """
 
 from __future__ import annotations
@@ -155,30 +158,65 @@ def split_row(env_id: str, n: int, steps: int) -> list[str]:
             f"{spent('stack_infos') * per:.0f}", f"{wall / bare:.2f}"]
 
 
+def _tick_loop_steps(batched: Batched, steps: int) -> float:
+    """Wall s of ``steps`` compiled steps of ``batched``'s tick loop (no sub-env Python)."""
+    loop = batched.env.tick_loop
+    targets = np.stack([env.target for env in batched.env.envs])
+    loop.run(targets)
+    start = time.perf_counter()
+    for _ in range(steps):
+        loop.run(targets)
+    return time.perf_counter() - start
+
+
+def _half_worker(env_id: str, n: int, reps: int, steps: int, barrier, results) -> None:
+    """One of the two processes of :func:`threads_row`: the tick loop of ``n`` arms, one
+    thread, ``steps`` steps at each of the ``reps`` barriers."""
+    work = Workload(env_id, "drrac")
+    batched = Batched(env_id, n, 1, work)
+    work.env.close()
+    for _ in range(reps):
+        barrier.wait()
+        results.put(_tick_loop_steps(batched, steps))
+    batched.env.close()
+
+
 def threads_row(env_id: str, n: int, reps: int, steps: int) -> list[str]:
     """The tick loop alone (the compiled step of N arms, no sub-env Python) with 1 and with 2
-    threads, alternating in chunks: ms per env step each, and their ratio."""
+    threads, and, as the machine's ceiling for the second thread, two processes of N/2 arms
+    each (one thread each, started together): ms per env step of the N arms, and the ratios.
+    The three alternate in chunks."""
+    import multiprocessing
+
+    context = multiprocessing.get_context("spawn")
+    barrier, results = context.Barrier(3), context.Queue()
+    halves = [context.Process(target=_half_worker, args=(env_id, n // 2, reps, steps, barrier,
+                                                        results)) for _ in range(2)]
+    for process in halves:
+        process.start()
     work = Workload(env_id, "drrac")
     envs = {threads: Batched(env_id, n, threads, work) for threads in (1, 2)}
     work.env.close()
-    walls = {1: [], 2: []}
+    walls: dict[object, list[float]] = {1: [], 2: [], "processes": []}
     for _ in range(reps):
         for threads, batched in envs.items():
-            loop = batched.env.tick_loop
-            targets = np.stack([env.target for env in batched.env.envs])
-            loop.run(targets)
-            start = time.perf_counter()
-            for _ in range(steps):
-                loop.run(targets)
-            walls[threads].append((time.perf_counter() - start) / steps)
+            walls[threads].append(_tick_loop_steps(batched, steps) / steps)
+        barrier.wait()
+        walls["processes"].append(max(results.get(), results.get()) / steps)
+    for process in halves:
+        process.join()
     for batched in envs.values():
         batched.env.close()
-    one, two = _median(walls[1]), _median(walls[2])
-    return [env_id.split("/")[-1], n, f"{one * 1e3:.2f}", f"{two * 1e3:.2f}", f"{one / two:.2f}"]
+    one, two, apart = (_median(walls[key]) for key in (1, 2, "processes"))
+    return [env_id.split("/")[-1], n, f"{one * 1e3:.2f}", f"{two * 1e3:.2f}",
+            f"{apart * 1e3:.2f}", f"{one / two:.2f}", f"{one / apart:.2f}"]
 
 
-def ppo_throughput(env_id: str, timesteps: int) -> list[list[str]]:
-    """PPO's env steps/s through SB3VecEnv (batched) and SubprocVecEnv, n_envs = 16."""
+def ppo_throughput(env_id: str, timesteps: int, reps: int = 3) -> list[list[str]]:
+    """PPO's env steps/s through SB3VecEnv (batched) and SubprocVecEnv, n_envs = 16: both
+    models are built first, then each learns ``timesteps`` steps in turn, ``reps`` times (the
+    16 workers wait in ``recv`` while the batched env runs); medians, and the range of the
+    repetitions' ratios."""
     import torch
     from stable_baselines3 import PPO
     from stable_baselines3.common.env_util import make_vec_env
@@ -197,19 +235,25 @@ def ppo_throughput(env_id: str, timesteps: int) -> list[list[str]]:
         return make_vec_env(env_id, n_envs=16, vec_env_cls=SubprocVecEnv,
                             vec_env_kwargs={"start_method": "spawn"})
 
-    rows, rates = [], {}
-    for label, make in (("SB3VecEnv (batched)", batched), ("SubprocVecEnv", subproc)):
-        vec = make()
-        model = PPO("MlpPolicy", vec, n_steps=256, batch_size=256, seed=0, device="cpu",
-                    policy_kwargs={"net_arch": [64, 64]})
-        model.learn(16 * 256)  # warm-up: workers started, first rollout
-        start = time.perf_counter()
-        model.learn(timesteps, reset_num_timesteps=False)
-        rates[label] = timesteps / (time.perf_counter() - start)
-        vec.close()
-        rows.append([label, f"{rates[label]:,.0f}"])
-    ratio = rates["SB3VecEnv (batched)"] / rates["SubprocVecEnv"]
-    rows.append(["ratio batched ÷ SubprocVecEnv", f"{ratio:.2f}"])
+    labels = ("SB3VecEnv (batched)", "SubprocVecEnv")
+    models = {}
+    for label, make in zip(labels, (batched, subproc)):
+        models[label] = PPO("MlpPolicy", make(), n_steps=256, batch_size=256, seed=0,
+                            device="cpu", policy_kwargs={"net_arch": [64, 64]})
+        models[label].learn(16 * 256)  # warm-up: workers started, first rollout
+    rates: dict[str, list[float]] = {label: [] for label in labels}
+    for _ in range(reps):
+        for label, model in models.items():
+            start = time.perf_counter()
+            model.learn(timesteps, reset_num_timesteps=False)
+            rates[label].append(timesteps / (time.perf_counter() - start))
+    for model in models.values():
+        model.get_env().close()
+    ratios = [b / s for b, s in zip(*rates.values())]
+    rows = [[label, f"{_median(rates[label]):,.0f}"] for label in labels]
+    ratio = _median(rates[labels[0]]) / _median(rates[labels[1]])
+    rows.append(["ratio batched ÷ SubprocVecEnv",
+                 f"{ratio:.2f} (repetitions {min(ratios):.2f}–{max(ratios):.2f})"])
     return rows
 
 
@@ -232,11 +276,12 @@ def print_tables(env_ids: Sequence[str], sizes: Sequence[int], reps: int, steps:
     print(f"\nthe tick loop alone (compiled step, no sub-env Python), N = {split}:\n")
     print(tabulate([threads_row(env_id, split, reps, steps) for env_id in env_ids],
                    tablefmt="github", headers=(
-        "env (drrac)", "N arms", "ms per step, 1 thread", "2 threads", "2 threads ÷ 1")))
+        "env (drrac)", "N arms", "ms per step, 1 thread", "2 threads", "2 processes of N/2",
+        "2 threads ÷ 1", "2 processes ÷ 1 (the machine's ceiling)")))
     if ppo_env is not None:
         print(f"\nPPO training throughput, {ppo_env}, MlpPolicy [64, 64], n_envs=16, "
-              f"{ppo_timesteps} env steps:\n")
-        print(tabulate(ppo_throughput(ppo_env, ppo_timesteps), tablefmt="github",
+              f"{ppo_timesteps} env steps per repetition, {reps} repetitions:\n")
+        print(tabulate(ppo_throughput(ppo_env, ppo_timesteps, reps), tablefmt="github",
                        headers=("vec env", "env steps/s")))
 
 
@@ -247,7 +292,8 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
     parser.add_argument("--sizes", nargs="+", type=int, default=[1, 16, 64, 256])
     parser.add_argument("--batched-reps", type=int, default=3)
     parser.add_argument("--batched-steps", type=int, default=30, help="env steps per repetition")
-    parser.add_argument("--ppo-timesteps", type=int, default=16 * 256 * 4)
+    parser.add_argument("--ppo-timesteps", type=int, default=16 * 256 * 2,
+                        help="env steps per repetition and vec env")
     parser.add_argument("--no-ppo", action="store_true", help="skip the PPO throughput table")
 
 

@@ -11,8 +11,8 @@
  * site, the site's position and (mju_mat2Quat) orientation, time, qpos, qvel, which dofs have an active joint-limit
  * constraint, and the count of MuJoCo's instability warnings.
  *
- * Arms are split into contiguous chunks over `nthreads` POSIX threads; each arm has its own
- * mjData, and the mjModels are only read, so the arms never touch each other's memory.
+ * Arms are split into contiguous chunks over `nthreads` threads of a pool (_pool.h); each arm has
+ * its own mjData, and the mjModels are only read, so the arms never touch each other's memory.
  *
  * The structs come from the MuJoCo headers this was compiled against (drrac_gym.envs.kernel uses
  * the kernel only when that version is the loaded library's); the three MuJoCo functions come as
@@ -20,13 +20,13 @@
  */
 #define PY_SSIZE_T_CLEAN
 #include <Python.h>
-#include <pthread.h>
 #include <stdint.h>
 #include <string.h>
 
 #include <mujoco/mujoco.h>
 
 #include "_law.h"
+#include "_pool.h"
 
 typedef void (*step_fn)(const mjModel *m, mjData *d);
 typedef void (*mulm_fn)(const mjModel *m, const mjData *d, mjtNum *res, const mjtNum *vec);
@@ -139,44 +139,6 @@ static void tick_arm(const void *ctx, Py_ssize_t i) {
     }
     rows_t r = arm_rows(w, i);
     arm_measure(w->models[i], w->datas[i], w->site, w->body, w->rotation, &r);
-}
-
-/* fn(ctx, i) for every arm i < n, the arms split into contiguous chunks over nthreads POSIX
- * threads (this thread runs the last chunk). Call without the GIL. Returns 0, or -1 if a thread
- * could not be joined. */
-typedef void (*arm_fn)(const void *ctx, Py_ssize_t i);
-typedef struct {
-    arm_fn fn;
-    const void *ctx;
-    Py_ssize_t first, last;
-} chunk_t;
-
-static void *run_range(void *arg) {
-    const chunk_t *c = (const chunk_t *)arg;
-    for (Py_ssize_t i = c->first; i < c->last; i++) c->fn(c->ctx, i);
-    return NULL;
-}
-
-#define MAX_THREADS 64
-static int over_arms(arm_fn fn, const void *ctx, Py_ssize_t n, long nthreads) {
-    if (nthreads > n) nthreads = (long)n;
-    if (nthreads > MAX_THREADS) nthreads = MAX_THREADS;
-    pthread_t threads[MAX_THREADS];
-    chunk_t chunks[MAX_THREADS];
-    long started = 0;
-    int failed = 0;
-    for (long t = 0; t < nthreads; t++) {
-        chunk_t c = {fn, ctx, n * t / nthreads, n * (t + 1) / nthreads};
-        chunks[t] = c;
-    }
-    for (long t = 0; t < nthreads - 1; t++) {
-        if (pthread_create(&threads[t], NULL, run_range, &chunks[t]) != 0) break;
-        started = t + 1;
-    }
-    /* This thread runs the last chunk, and any chunk whose thread could not start. */
-    for (long t = started; t < nthreads; t++) run_range(&chunks[t]);
-    for (long t = 0; t < started; t++) failed |= pthread_join(threads[t], NULL) != 0;
-    return failed ? -1 : 0;
 }
 
 /* `fn` called with `nargs` arguments where it takes `want`, after bind(): 0, or -1 with the
@@ -519,4 +481,10 @@ static struct PyModuleDef module = {
     "A control tick's physics and measurement for N arms, in C.", -1, methods,
 };
 
-PyMODINIT_FUNC PyInit__tick(void) { return PyModule_Create(&module); }
+PyMODINIT_FUNC PyInit__tick(void) {
+    if (pthread_atfork(NULL, NULL, pool_after_fork_child) != 0) {
+        PyErr_SetString(PyExc_RuntimeError, "_tick: pthread_atfork failed");
+        return NULL;
+    }
+    return PyModule_Create(&module);
+}

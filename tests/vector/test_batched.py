@@ -164,6 +164,57 @@ def test_one_thread_and_two_give_the_same_bits(env_id):
     same(*runs)
 
 
+def _rollout(env_id, num_threads, steps=8):
+    venv = make_vec(env_id, num_envs=5, num_threads=num_threads)
+    out = [venv.reset(seed=1)]
+    out += [venv.step(a) for a in actions(venv.action_space, steps)]
+    venv.close()
+    return out
+
+
+@pytest.mark.skipif(TICK is None, reason="the C tick kernel was not built")
+def test_envs_stepped_at_once_from_two_python_threads_give_their_own_bits():
+    """The kernel's thread pool serves one call at a time; a call that finds it busy runs on
+    threads of its own: each env still gets the bits it gets alone."""
+    import threading
+
+    alone = {env_id: _rollout(env_id, 2) for env_id in ENV_IDS[:2]}
+    together = {}
+    threads = [threading.Thread(target=lambda e=env_id: together.update({e: _rollout(e, 2, 40)}))
+               for env_id in alone]
+    for thread in threads:
+        thread.start()
+    for thread in threads:
+        thread.join()
+    for env_id, out in alone.items():
+        same(out, together[env_id][: len(out)])
+
+
+def _forked_rollout(env_id, queue):
+    queue.put(pickle.dumps(_rollout(env_id, 2)))
+
+
+@pytest.mark.skipif(TICK is None, reason="the C tick kernel was not built")
+def test_a_forked_child_steps_with_two_threads_after_its_parent_did():
+    """The parent's pool workers do not exist in a forked child (SubprocVecEnv's default start
+    method): the child starts its own pool, and gets the parent's bits."""
+    import multiprocessing
+
+    env_id = "drrac_gym/TwoLink-v0"
+    parent = _rollout(env_id, 2)
+    context = multiprocessing.get_context("fork")
+    queue = context.Queue()
+    child = context.Process(target=_forked_rollout, args=(env_id, queue))
+    child.start()
+    try:
+        out = pickle.loads(queue.get(timeout=60))
+        child.join(timeout=60)
+    finally:
+        child.kill()
+    assert child.exitcode == 0
+    same(parent, out)
+
+
 def test_a_failing_sub_env_is_rolled_back_and_reported_alone():
     """Undamped RAC blows up: sub-env 1 at once (driven at the boundary), the others at other
     steps. Every sub-env runs exactly as the single env does alone, failures included: a failing
