@@ -126,15 +126,22 @@ def gains(name: str, value: Any, size: int) -> np.ndarray:
 def finite_vector(name: str, value: Any, size: int) -> np.ndarray:
     """A finite float vector of shape (size,), from integers or floats (not strings, booleans,
     complex numbers or objects)."""
+    return finite_array(name, value, (size,))
+
+
+def finite_array(name: str, value: Any, shape: tuple[int, ...]) -> np.ndarray:
+    """A finite float array of ``shape``, from integers or floats (not strings, booleans,
+    complex numbers or objects)."""
+    numbers = f"{shape[0]} finite numbers" if len(shape) == 1 else f"finite numbers of shape {shape}"
     try:
         arr = np.asarray(value)
     except (TypeError, ValueError):
         arr = None
     if arr is None or arr.dtype.kind not in "iuf":
-        raise InvalidArgumentError(f"{name} must be numeric: {size} finite numbers, got {value!r}")
+        raise InvalidArgumentError(f"{name} must be numeric: {numbers}, got {value!r}")
     arr = arr.astype(float)
-    if arr.shape != (size,):
-        raise InvalidArgumentError(f"{name} must have shape ({size},), got shape {arr.shape}")
+    if arr.shape != tuple(shape):
+        raise InvalidArgumentError(f"{name} must have shape {tuple(shape)}, got shape {arr.shape}")
     if not np.all(np.isfinite(arr)):
         raise InvalidArgumentError(f"{name} must be finite, got {arr.tolist()}")
     return arr

@@ -21,7 +21,6 @@ from typing import TYPE_CHECKING, Any
 import mujoco
 import numpy as np
 
-from drrac_gym import validation as check
 from drrac_gym.control import BatchArmController, singular_values
 from drrac_gym.control.command import row_dot
 from drrac_gym.envs.tick_loop import TickRecords
@@ -52,13 +51,10 @@ def _stack(arrays: list[np.ndarray]) -> np.ndarray:
 
 
 def command(envs: Sequence[ArmEnv], actions: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
-    """The first half of a step: the actions (N, action_dim) set the sub-envs' targets, each
-    clipped to [−1, 1] (``ValueError`` naming ``action`` for a non-finite one, before any target
-    changes). Returns which actions were clipped (N,) and the targets before (N, target_size)."""
+    """The first half of a step: the actions (N, action_dim), finite (the caller checks them),
+    set the sub-envs' targets, each clipped to [−1, 1]. Returns which actions were clipped (N,)
+    and the targets before (N, target_size)."""
     a = np.asarray(actions, dtype=float)
-    if not np.isfinite(a).all():
-        for row in a:
-            check.finite_vector("action", row, a.shape[1])
     clipped = np.any(np.abs(a) > 1.0, axis=1)
     if clipped.any():
         a = np.minimum(np.maximum(a, -1.0), 1.0)

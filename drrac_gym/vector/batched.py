@@ -167,11 +167,7 @@ class ArmVectorEnv(VectorEnv, EzPickle):
                      ) -> tuple[Any, np.ndarray, np.ndarray, np.ndarray, list[dict[str, Any]]]:
         """:meth:`step` with each sub-env's info dict as it is (a list of N), not stacked
         (what :class:`~drrac_gym.vector.SB3VecEnv` reads)."""
-        actions = np.asarray(actions)
-        if actions.shape != self.action_space.shape:
-            raise InvalidArgumentError(
-                f"actions must have shape {self.action_space.shape}, got {actions.shape}"
-            )
+        actions = check.finite_array("actions", actions, self.action_space.shape)
         running = ~self._autoreset
         arms = np.flatnonzero(running)
         stepped = [self.envs[i] for i in arms.tolist()]
@@ -224,7 +220,7 @@ class ArmVectorEnv(VectorEnv, EzPickle):
                 raise InvalidArgumentError(
                     f"seed: a list of seeds needs num_envs={self.num_envs} entries, got {len(seed)}"
                 )
-            return list(seed)
+            return [check.seed(s) for s in seed]  # all checked before any sub-env resets
         seed = check.seed(seed)
         return [seed + i for i in range(self.num_envs)]
 
