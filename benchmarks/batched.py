@@ -1,12 +1,14 @@
 """The batched vector env's section of ``benchmarks/bench.py`` (also runnable alone).
 
-    python benchmarks/batched.py [--reps 3] [--steps 30] [--env ID ...] [--sizes 1 16 64 256]
-                                 [--no-ppo]
+    python benchmarks/batched.py [--batched-reps 3] [--batched-steps 30] [--batched-env ID ...]
+                                 [--sizes 1 16 64 256] [--ppo-timesteps 8192] [--no-ppo]
 
 Table 3, per env, N ∈ ``--sizes`` arms and 1 and 2 kernel threads: env steps/s of
 ``gym.make_vec(id, num_envs=N, vectorization_mode="vector_entry_point")`` under bench.py's A/B
 workload (every arm commanded the same targets, from the same start), per core (÷ threads), the
-ratio to the single env's steps/s measured in the same repetition, and the overhead ratio: wall
+ratio to the single env's steps/s measured in the same repetition, that ratio times the overhead
+ratio (what it would be if the batched env cost no more than the bare physics: the most batching
+can gain on the single env as fast as it is now), and the overhead ratio: wall
 time per simulated second ÷ that of the bare compiled physics of the same N arms (``mj_step(m, d,
 nstep)`` on each arm's MjData, one after the other, on one thread) over the same simulated time.
 Batched env and bare physics alternate in chunks, so that load from other processes falls on both.
@@ -106,9 +108,10 @@ def batched_table(env_id: str, sizes: Sequence[int], reps: int, steps: int) -> l
             bare_env.close()
             per_thread[n, threads] = _median(rates)
             speedup = (f"{per_thread[n, 2] / per_thread[n, 1]:.2f}" if threads == 2 else "")
+            bound = _median([v * r for v, r in zip(vs_single, ratios)])
             rows.append([env_id.split("/")[-1], n, threads, f"{_median(rates):,.0f}",
                          f"{_median(rates) / threads:,.0f}", f"{_median(vs_single):.2f}",
-                         f"{_median(ratios):.2f}", speedup])
+                         f"{bound:.2f}", f"{_median(ratios):.2f}", speedup])
     single.env.close()
     return rows
 
@@ -264,7 +267,8 @@ def print_tables(env_ids: Sequence[str], sizes: Sequence[int], reps: int, steps:
         rows += batched_table(env_id, sizes, reps, steps)
     print(tabulate(rows, tablefmt="github", headers=(
         "env (drrac)", "N arms", "threads", "env steps/s", "per core", "÷ single env",
-        "overhead ratio (bare compiled physics, same N)", "2 threads ÷ 1")))
+        "÷ single env at overhead 1", "overhead ratio (bare compiled physics, same N)",
+        "2 threads ÷ 1")))
     split = min(max(sizes), 64)
     print(f"\nwhere the time goes, N = {split}, one thread (µs per arm and env step):\n")
     print(tabulate([split_row(env_id, split, 3 * steps) for env_id in env_ids],
