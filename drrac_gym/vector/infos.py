@@ -22,26 +22,34 @@ def stack_infos(infos: Sequence[dict[str, Any] | None]) -> dict[str, Any]:
     for info in infos:
         if info:
             keys.update(dict.fromkeys(info))
+    everyone = all(infos)
     out: dict[str, Any] = {}
     for key in keys:
-        present = [i for i, info in enumerate(infos) if info and key in info]
-        values = [infos[i][key] for i in present]
+        if everyone and all(key in info for info in infos):
+            indices: Sequence[int] = range(n)
+            rows: Any = slice(None)  # the same rows, for a faster assignment
+        else:
+            indices = rows = [i for i, info in enumerate(infos) if info and key in info]
+        values = [infos[i][key] for i in indices]
         first = values[0]
         if key != "final_obs" and isinstance(first, dict):
             array: Any = stack_infos([info.get(key) if info else None for info in infos])
         elif key != "final_obs" and (type(first) in (int, float, bool)
                                      or isinstance(first, np.number)):
             array = np.zeros(n, dtype=type(first))
-            array[present] = values
+            array[rows] = values
         elif key != "final_obs" and isinstance(first, np.ndarray):
             array = np.zeros((n, *first.shape), dtype=first.dtype)
-            for i, value in zip(present, values):
-                array[i] = value
+            if isinstance(rows, slice) and all(v.shape == first.shape for v in values):
+                array[...] = values
+            else:
+                for i, value in zip(indices, values):
+                    array[i] = value
         else:
             array = np.full(n, None, dtype=object)
-            for i, value in zip(present, values):
+            for i, value in zip(indices, values):
                 array[i] = value
         mask = np.zeros(n, dtype=np.bool_)
-        mask[present] = True
+        mask[rows] = True
         out[key], out["_" + key] = array, mask
     return out
