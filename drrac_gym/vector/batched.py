@@ -183,7 +183,7 @@ class ArmVectorEnv(VectorEnv, EzPickle):
                 stepped, self.controller, rows, stepped_records, failed[rows], clipped, previous,
                 ticks=self.record_ticks)
             if self._traces is not None:
-                self._traces.add(arms, stepped_records)
+                self._traces.add(rows, stepped_records)
             for k, i in enumerate(arms.tolist()):
                 self._elapsed[i] += 1
                 truncated = bool(truncations[k]) or (

@@ -52,18 +52,23 @@ class EpisodeTraces:
         """Sub-env i begins an episode."""
         self._length[i] = 0
 
-    def add(self, arms: np.ndarray, records: TickRecords) -> None:
-        """One step of the sub-envs ``arms`` (k,) indices, whose ``records`` have one row each
-        (k, T, ...)."""
-        start = self._length[arms]
+    def add(self, rows: slice | np.ndarray, records: TickRecords) -> None:
+        """One step of the sub-envs ``rows`` (a slice, or indices), whose ``records`` have one
+        row each (k, T, ...)."""
+        start = self._length[rows]
         if not self._arrays:
             self._allocate(records)
         elif start.max() + self._ticks > self._room:
             self._grow(int(start.max()) + self._ticks)
-        ticks = start[:, None] + np.arange(self._ticks)
+        if (start == start[0]).all():  # in step: one block of rows and ticks
+            first = int(start[0])
+            where: tuple = (rows, slice(first, first + self._ticks))
+        else:
+            arms = np.arange(self._length.size)[rows]
+            where = (arms[:, None], start[:, None] + np.arange(self._ticks))
         for name, array in self._arrays.items():
-            array[arms[:, None], ticks] = getattr(records, name)
-        self._length[arms] = start + self._ticks
+            array[where] = getattr(records, name)
+        self._length[rows] = start + self._ticks
 
     def compute(self, i: int, info: dict[str, Any]) -> dict[str, Any]:
         """The metrics of sub-env i's episode so far, ``info`` its last step's info."""
