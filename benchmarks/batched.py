@@ -16,8 +16,10 @@ Batched env and bare physics alternate in chunks, so that load from other proces
 (N = 64, one thread): kernel, batched law, the rest of the tick loop, the sub-envs' per-step
 Python (action, observation, reward, info) and the infos' stacking, against the bare physics.
 
-Then the tick loop alone (the compiled step of N = 64 arms, without the sub-envs' Python) with 1
-and 2 threads: how far the threads scale where nothing serial is left; and two processes of N/2
+Then the second thread at N = 64, the 1- and 2-thread envs alternating chunk by chunk (table 3's
+``2 threads ÷ 1`` compares runs at different times): the batched env's step, and the tick loop
+alone (the compiled step, without the sub-envs' Python), how far the threads scale where nothing
+serial is left; and the tick loop in two processes of N/2
 arms each, started together, which share nothing but the machine: the ceiling of a second
 core for this work on this machine.
 
@@ -185,10 +187,10 @@ def _half_worker(env_id: str, n: int, reps: int, steps: int, barrier, results) -
 
 
 def threads_row(env_id: str, n: int, reps: int, steps: int) -> list[str]:
-    """The tick loop alone (the compiled step of N arms, no sub-env Python) with 1 and with 2
-    threads, and, as the machine's ceiling for the second thread, two processes of N/2 arms
-    each (one thread each, started together): ms per env step of the N arms, and the ratios.
-    The three alternate in chunks."""
+    """The second thread, N arms: the batched env's step and the tick loop alone (the compiled
+    step, no sub-env Python) with 1 and with 2 threads, and, as the machine's ceiling for the
+    second thread, the tick loop in two processes of N/2 arms each (one thread each, started
+    together). All alternate in chunks. ms per env step of the N arms, and the ratios."""
     import multiprocessing
 
     context = multiprocessing.get_context("spawn")
@@ -200,9 +202,11 @@ def threads_row(env_id: str, n: int, reps: int, steps: int) -> list[str]:
     work = Workload(env_id, "drrac")
     envs = {threads: Batched(env_id, n, threads, work) for threads in (1, 2)}
     work.env.close()
-    walls: dict[object, list[float]] = {1: [], 2: [], "processes": []}
+    walls: dict[object, list[float]] = {key: [] for key in (("env", 1), ("env", 2), 1, 2,
+                                                              "processes")}
     for _ in range(reps):
         for threads, batched in envs.items():
+            walls["env", threads].append(batched.run(steps) / steps)
             walls[threads].append(_tick_loop_steps(batched, steps) / steps)
         barrier.wait()
         walls["processes"].append(max(results.get(), results.get()) / steps)
@@ -210,8 +214,10 @@ def threads_row(env_id: str, n: int, reps: int, steps: int) -> list[str]:
         process.join()
     for batched in envs.values():
         batched.env.close()
-    one, two, apart = (_median(walls[key]) for key in (1, 2, "processes"))
-    return [env_id.split("/")[-1], n, f"{one * 1e3:.2f}", f"{two * 1e3:.2f}",
+    env_one, env_two, one, two, apart = (
+        _median(walls[key]) for key in (("env", 1), ("env", 2), 1, 2, "processes"))
+    return [env_id.split("/")[-1], n, f"{env_one * 1e3:.2f}", f"{env_two * 1e3:.2f}",
+            f"{env_one / env_two:.2f}", f"{one * 1e3:.2f}", f"{two * 1e3:.2f}",
             f"{apart * 1e3:.2f}", f"{one / two:.2f}", f"{one / apart:.2f}"]
 
 
@@ -277,11 +283,13 @@ def print_tables(env_ids: Sequence[str], sizes: Sequence[int], reps: int, steps:
         "compiled (ticks: law, torque, physics, measurement)",
         "batched law", "tick loop, rest", "command (batched)", "outcome (batched)",
         "infos", "step ÷ bare")))
-    print(f"\nthe tick loop alone (compiled step, no sub-env Python), N = {split}:\n")
+    print(f"\nthe second thread, alternating, N = {split}: the batched env's step, and the tick "
+          "loop alone (compiled step, no sub-env Python):\n")
     print(tabulate([threads_row(env_id, split, reps, steps) for env_id in env_ids],
                    tablefmt="github", headers=(
-        "env (drrac)", "N arms", "ms per step, 1 thread", "2 threads", "2 processes of N/2",
-        "2 threads ÷ 1", "2 processes ÷ 1 (the machine's ceiling)")))
+        "env (drrac)", "N arms", "env step ms, 1 thread", "2 threads", "2 threads ÷ 1",
+        "tick loop ms, 1 thread", "2 threads", "2 processes of N/2", "2 threads ÷ 1",
+        "2 processes ÷ 1 (the machine's ceiling)")))
     if ppo_env is not None:
         print(f"\nPPO training throughput, {ppo_env}, MlpPolicy [64, 64], n_envs=16, "
               f"{ppo_timesteps} env steps per repetition, {reps} repetitions:\n")
