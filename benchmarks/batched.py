@@ -19,7 +19,8 @@ Python (action, observation, reward, info) and the infos' stacking, against the 
 Then the second thread at N = 64, the 1- and 2-thread envs alternating chunk by chunk (table 3's
 ``2 threads ÷ 1`` compares runs at different times): the batched env's step, and the tick loop
 alone (the compiled step, without the sub-envs' Python), how far the threads scale where nothing
-serial is left; and the tick loop in two processes of N/2
+serial is left, and the CPU time it takes with 2 threads ÷ with 1 (above 1: the same work costs
+more when split over two threads); and the tick loop in two processes of N/2
 arms each, started together, which share nothing but the machine: the ceiling of a second
 core for this work on this machine.
 
@@ -163,15 +164,16 @@ def split_row(env_id: str, n: int, steps: int) -> list[str]:
             f"{spent('stack_infos') * per:.0f}", f"{wall / bare:.2f}"]
 
 
-def _tick_loop_steps(batched: Batched, steps: int) -> float:
-    """Wall s of ``steps`` compiled steps of ``batched``'s tick loop (no sub-env Python)."""
+def _tick_loop_steps(batched: Batched, steps: int) -> tuple[float, float]:
+    """Wall s and CPU s (all the process's threads) of ``steps`` compiled steps of
+    ``batched``'s tick loop (no sub-env Python)."""
     loop = batched.env.tick_loop
     targets = np.stack([env.target for env in batched.env.envs])
     loop.run(targets)
-    start = time.perf_counter()
+    start, cpu = time.perf_counter(), time.process_time()
     for _ in range(steps):
         loop.run(targets)
-    return time.perf_counter() - start
+    return time.perf_counter() - start, time.process_time() - cpu
 
 
 def _half_worker(env_id: str, n: int, reps: int, steps: int, barrier, results) -> None:
@@ -182,7 +184,7 @@ def _half_worker(env_id: str, n: int, reps: int, steps: int, barrier, results) -
     work.env.close()
     for _ in range(reps):
         barrier.wait()
-        results.put(_tick_loop_steps(batched, steps))
+        results.put(_tick_loop_steps(batched, steps)[0])
     batched.env.close()
 
 
@@ -203,22 +205,26 @@ def threads_row(env_id: str, n: int, reps: int, steps: int) -> list[str]:
     envs = {threads: Batched(env_id, n, threads, work) for threads in (1, 2)}
     work.env.close()
     walls: dict[object, list[float]] = {key: [] for key in (("env", 1), ("env", 2), 1, 2,
-                                                              "processes")}
+                                                              ("cpu", 1), ("cpu", 2), "processes")}
     for _ in range(reps):
         for threads, batched in envs.items():
             walls["env", threads].append(batched.run(steps) / steps)
-            walls[threads].append(_tick_loop_steps(batched, steps) / steps)
+            wall, cpu = _tick_loop_steps(batched, steps)
+            walls[threads].append(wall / steps)
+            walls["cpu", threads].append(cpu / steps)
         barrier.wait()
         walls["processes"].append(max(results.get(), results.get()) / steps)
     for process in halves:
         process.join()
     for batched in envs.values():
         batched.env.close()
-    env_one, env_two, one, two, apart = (
-        _median(walls[key]) for key in (("env", 1), ("env", 2), 1, 2, "processes"))
+    env_one, env_two, one, two, cpu_one, cpu_two, apart = (
+        _median(walls[key]) for key in (("env", 1), ("env", 2), 1, 2, ("cpu", 1), ("cpu", 2),
+                                        "processes"))
     return [env_id.split("/")[-1], n, f"{env_one * 1e3:.2f}", f"{env_two * 1e3:.2f}",
             f"{env_one / env_two:.2f}", f"{one * 1e3:.2f}", f"{two * 1e3:.2f}",
-            f"{apart * 1e3:.2f}", f"{one / two:.2f}", f"{one / apart:.2f}"]
+            f"{apart * 1e3:.2f}", f"{one / two:.2f}", f"{cpu_two / cpu_one:.2f}",
+            f"{one / apart:.2f}"]
 
 
 def ppo_throughput(env_id: str, timesteps: int, reps: int = 3) -> list[list[str]]:
@@ -289,7 +295,7 @@ def print_tables(env_ids: Sequence[str], sizes: Sequence[int], reps: int, steps:
                    tablefmt="github", headers=(
         "env (drrac)", "N arms", "env step ms, 1 thread", "2 threads", "2 threads ÷ 1",
         "tick loop ms, 1 thread", "2 threads", "2 processes of N/2", "2 threads ÷ 1",
-        "2 processes ÷ 1 (the machine's ceiling)")))
+        "CPU time, 2 threads ÷ 1", "2 processes ÷ 1 (the machine's ceiling)")))
     if ppo_env is not None:
         print(f"\nPPO training throughput, {ppo_env}, MlpPolicy [64, 64], n_envs=16, "
               f"{ppo_timesteps} env steps per repetition, {reps} repetitions:\n")
