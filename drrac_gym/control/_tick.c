@@ -78,7 +78,6 @@ typedef struct {
     double *qvel;         /* (N, nv) */
     uint8_t *limit;       /* (N, nv) */
     int32_t *unstable;    /* (N,) */
-    Py_ssize_t first, last;
 } work_t;
 
 /* One arm's tick of physics: nsub x (mj_step2, mj_step1) under tau = M(q) qdd + f, recomputed
@@ -234,7 +233,7 @@ static PyObject *tick(PyObject *self, PyObject *const *args, Py_ssize_t nargs) {
     if (check_arms("tick", mp, dp, n, site, body) < 0) goto done;
     work_t w = {(mjModel **)mp, (mjData **)dp, b[2].buf, b[3].buf, b[4].buf, nsub, recompute,
                 (int)site, (int)body, rotation, rows, nv, nq, b[5].buf, b[6].buf, b[7].buf,
-                b[8].buf, b[9].buf, b[10].buf, b[11].buf, b[12].buf, 0, n};
+                b[8].buf, b[9].buf, b[10].buf, b[11].buf, b[12].buf};
     if (run_over_arms("tick", tick_arm, &w, n, nthreads) < 0) goto done;
     result = Py_None;
     Py_INCREF(result);
@@ -443,7 +442,7 @@ static PyObject *run(PyObject *self, PyObject *const *args, Py_ssize_t nargs) {
     L.running = b[4].buf, L.targets = b[5].buf, L.q_hold = b[6].buf;
     work_t meas = {L.models, L.datas, NULL, NULL, NULL, L.nsub, L.recompute, site, body, rotation,
                    rows, nv, nq, b[7].buf, b[8].buf, b[9].buf, b[10].buf, b[11].buf, b[12].buf,
-                   b[13].buf, b[14].buf, 0, n};
+                   b[13].buf, b[14].buf};
     L.meas = meas;
     L.r_time = b[15].buf, L.r_x = b[16].buf, L.r_qpos = b[17].buf, L.r_qvel = b[18].buf;
     L.r_sigma = b[19].buf, L.r_vt = b[20].buf, L.r_qacc = b[21].buf, L.r_rho = b[22].buf;
