@@ -9,8 +9,8 @@ row, reductions along a row); what has no batched form (σ of each final Jacobia
 the info dicts) runs per sub-env.
 
 ``envs`` are sub-envs of one kind (same class and settings); ``rows`` (a slice where they are
-contiguous, else indices) are their rows in the batch controller ``ctl``'s measurement buffer, which is current (measured after the step's last
-tick, or after a reset).
+contiguous, else indices) are their rows in the batch controller ``ctl``'s measurement buffer,
+which is current (measured after the step's last tick, or after a reset).
 """
 
 from __future__ import annotations
