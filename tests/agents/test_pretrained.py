@@ -14,6 +14,7 @@ from drrac_gym.agents import PRETRAINED_DIR, pretrained_path
 
 from drrac_gym.envs import ENV_SPECS
 from drrac_gym.evaluation import EvalConfig, evaluate
+from tests.agents import first_actions
 
 MANIFESTS = sorted(glob.glob(os.path.join(PRETRAINED_DIR, "*.json")))
 NAMES = [os.path.basename(p)[:-5] for p in MANIFESTS]
@@ -73,18 +74,32 @@ def test_each_shipped_policy_is_its_cell_s_median_seed():
         assert _manifest(name)["sweep"]["folder"] == os.path.relpath(m["folder"], LEARNED)
 
 
+#: Cross-machine tolerance of a re-evaluated return against the sweep's stored one, relative.
+#: Measured: on an AMD EPYC the two-link DARAC policies' first two returns differ from the
+#: sweep's (run on an Intel machine) by up to 0.35 % (PPO 0.351 %, SAC 0.350 %; the DRRAC ones
+#: 0.027 %, the PUMA ones 0), the same under OpenBLAS's SkylakeX, Haswell and Sandybridge kernels
+#: and torch's avx2 and avx512 paths: torch/MKL's vendor-specific kernels move an action by an
+#: ulp, which DARAC's swing about the boundary grows over an episode. 2 % is six times that.
+RETURN_RTOL = 0.02
+
+
 @pytest.mark.parametrize("name", NAMES)
-def test_shipped_policy_gives_the_sweep_s_rows_again(name):
-    """The sweep's runs are deterministic: the shipped file, evaluated on the first held-out
-    episodes, returns what the sweep stored for them. The sweep ran with the law in NumPy; the
-    envs now run it compiled (``_law.h``), which agrees to round-off per tick, so the returns agree
-    to 1e-7 relative, not to the bit."""
+def test_shipped_policy_acts_as_recorded_before_the_dynamics_amplify(name):
+    recorded = np.array(json.loads(first_actions.DATA.read_text())[name])
+    np.testing.assert_allclose(first_actions.first_actions(name), recorded, rtol=0,
+                               atol=first_actions.ACTION_ATOL)
+
+
+@pytest.mark.parametrize("name", NAMES)
+def test_shipped_policy_gives_the_sweep_s_returns_again(name):
+    """The shipped file, evaluated on the first held-out episodes, returns what the sweep stored
+    for them, within :data:`RETURN_RTOL` (bit for bit only on the sweep's machine and build)."""
     m = _manifest(name)
     stored = json.loads((LEARNED / m["sweep"]["folder"] / "result.json").read_text())["episodes"]
     rows = evaluate(_config(name, (pretrained_path(name),), episodes=2,
                             seed=m["evaluation"]["seed"]))
     assert [r["return"] for r in rows] == pytest.approx([e["return"] for e in stored[:2]],
-                                                        rel=1e-7)
+                                                        rel=RETURN_RTOL)
 
 
 @pytest.mark.parametrize("name", NAMES)
