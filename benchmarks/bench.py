@@ -66,7 +66,7 @@ from tabulate import tabulate
 import drrac_gym  # noqa: F401 (registers the envs)
 from drrac_gym.control import ArmController
 from drrac_gym.control.kernel import TICK
-from drrac_gym.envs.tick_loop import TickLoop
+from drrac_gym.control.tick_loop import TickLoop
 
 CONTROLLERS = ("drrac", "darac", "rac")
 #: Env steps between switches of the commanded configuration.

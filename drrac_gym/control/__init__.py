@@ -3,9 +3,10 @@ controller units that run them on MuJoCo arms.
 
 The laws, damping schedules and command (``laws``, ``controller``, ``damping``, ``command``,
 ``rotations``) are pure NumPy, map arrays to arrays and are tested against the equations of the
-DRRAC paper (see ``paper/MATH.md``). The units ``arm_batch`` / ``arm_controller`` (N arms / one
-arm), ``task_space`` and the compiled tick ``kernel`` add MuJoCo's Jacobians, mass matrix and
-integrator. Nothing here imports Gymnasium.
+DRRAC paper (see ``paper/MATH.md``); ``spec`` is the controller's typed spec and its C mirror.
+The units ``arm_batch`` / ``arm_controller`` (N arms / one arm), ``task_space``, the
+``tick_loop`` and the compiled step ``kernel`` add MuJoCo's Jacobians, mass matrix and integrator.
+Nothing here imports Gymnasium; ``import drrac_gym.control`` needs only NumPy and MuJoCo.
 """
 
 from .arm_batch import BatchArmController, BatchOutput, available_cores
@@ -52,10 +53,13 @@ from .rotations import (
     quaternion_angle,
     rotvec_to_quat,
 )
+from .spec import ControllerSpec
 from .task_space import AXES, PoseSpace, PositionSpace, TaskSpace
+from .tick_loop import FAILURE_JOINT_SPEED, TickLoop, TickRecords
 
 __all__ = [
     "AXES",
+    "FAILURE_JOINT_SPEED",
     "LAW_NAMES",
     "ORIENTATION_FORMS",
     "SINGULAR_BAND",
@@ -66,6 +70,7 @@ __all__ = [
     "BatchOutput",
     "ConstantDamping",
     "ControlOutput",
+    "ControllerSpec",
     "DampingSchedule",
     "LawResult",
     "LinWuDamping",
@@ -74,6 +79,8 @@ __all__ = [
     "PositionSpace",
     "ResolvedAccelerationController",
     "TaskSpace",
+    "TickLoop",
+    "TickRecords",
     "as_damping",
     "available_cores",
     "check_joint_motors",

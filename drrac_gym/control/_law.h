@@ -1,12 +1,13 @@
 /*
- * One arm's control law in C: the task acceleration a* (eq. 6, Khatib's speed limit eqs. 37-38,
- * the orientation error forms of section 2) and the damped least-squares solve in the SVD basis
- * (drrac_gym.control.laws' module docstring: RAC, DARAC eq. 12, DRRAC eqs. 24-26,
- * Wampler-Leifer eq. 14), with the SVD by one-sided Jacobi rotations (Hestenes).
+ * One arm's control law in C: the damped least-squares solve in the SVD basis (the module
+ * docstring of drrac_gym.control.laws: RAC, DARAC eq. 12, DRRAC eqs. 24-26, Wampler-Leifer
+ * eq. 14), the damping schedules, the orientation error forms of section 2, and the SVD by
+ * one-sided Jacobi rotations (Hestenes).
  *
- * drrac_gym.control.laws and drrac_gym.control.command are the reference in NumPy/LAPACK; this
- * agrees with them to round-off (tests/control/test_native_law.py). Singular vectors may differ
- * from LAPACK's in sign, which no result depends on.
+ * This is the law's second implementation; drrac_gym.control.laws (NumPy/LAPACK) is the
+ * reference, and the two agree to round-off (tests/control/test_native_law.py). Singular vectors
+ * may differ from LAPACK's in sign, which no result depends on. Adding a law: a rate function
+ * here and a row of LAW_TABLE, a rate function and a row of LAWS in laws.py (docs/development.md).
  */
 #ifndef DRRAC_LAW_H
 #define DRRAC_LAW_H
@@ -19,20 +20,64 @@
 #define LAW_MAXM 6  /* task rows */
 #define JACOBI_SWEEPS 60
 
-enum { LAW_RAC, LAW_DARAC, LAW_DRRAC, LAW_WAMPLER_LEIFER };
-enum { DAMP_CONSTANT, DAMP_LIN_WU, DAMP_NAKAMURA };
-enum { FORM_NONE = -1, FORM_THETA, FORM_TAN_HALF, FORM_SIN, FORM_SIN_HALF };
+/* One row per law and per damping schedule, in the order of drrac_gym.control.laws.LAWS and
+ * drrac_gym.control.spec.DAMPINGS (the kernel's `tables()` lets Python check it at import). A
+ * law is its rate term w (NULL: w = 0) of the SVD-form solve, and whether rho is applied (RAC: 0). */
+typedef struct law_s law_t;
+typedef void (*law_rate_fn)(const law_t *law, const double *qd, int n, double *w);
 
-typedef struct {
+struct law_s {
     int law, damping;
     double dparam[3]; /* constant: rho; Lin-Wu: rho_max, sigma_0, k; Nakamura: rho_0, epsilon */
     double dt, c;     /* control period [s]; Wampler-Leifer's scalar C [1/s] */
-} law_t;
+};
 
-/* rho(sigma_min) of drrac_gym.control.damping's schedules (eq. 28 for Lin-Wu). */
+/* DRRAC, eqs. 24-26: w = qdot / dt. */
+static void rate_drrac(const law_t *law, const double *qd, int n, double *w) {
+    double gain = 1.0 / law->dt;
+    for (int j = 0; j < n; j++) w[j] = qd[j] * gain;
+}
+
+/* Wampler-Leifer, eq. 14: w = C qdot with a scalar C. */
+static void rate_wampler_leifer(const law_t *law, const double *qd, int n, double *w) {
+    for (int j = 0; j < n; j++) w[j] = qd[j] * law->c;
+}
+
+#define LAW_TABLE(X)                                  \
+    X(LAW_RAC, "rac", 0, NULL)                        \
+    X(LAW_DARAC, "darac", 1, NULL)                    \
+    X(LAW_DRRAC, "drrac", 1, rate_drrac)              \
+    X(LAW_WAMPLER_LEIFER, "wampler_leifer", 1, rate_wampler_leifer)
+#define DAMPING_TABLE(X)                              \
+    X(DAMP_CONSTANT, "constant")                      \
+    X(DAMP_LIN_WU, "lin_wu")                          \
+    X(DAMP_NAKAMURA, "nakamura")
+#define FORM_TABLE(X) X(FORM_THETA, "theta") X(FORM_TAN_HALF, "tan_half") X(FORM_SIN, "sin") \
+    X(FORM_SIN_HALF, "sin_half")
+
+#define LAW_ENUM(e, name, damped, rate) e,
+#define NAME_ENUM(e, name) e,
+enum { LAW_TABLE(LAW_ENUM) LAW_COUNT };
+enum { DAMPING_TABLE(NAME_ENUM) DAMPING_COUNT };
+enum { FORM_NONE = -1, FORM_TABLE(NAME_ENUM) FORM_COUNT };
+
+typedef struct {
+    const char *name;
+    int damped;
+    law_rate_fn rate;
+} law_row_t;
+
+#define LAW_ROW(e, name, damped, rate) {name, damped, rate},
+#define NAME_ROW(e, name) name,
+static const law_row_t LAWS[] = {LAW_TABLE(LAW_ROW)};
+static const char *const DAMPINGS[] = {DAMPING_TABLE(NAME_ROW)};
+static const char *const FORMS[] = {FORM_TABLE(NAME_ROW)};
+
+/* rho(sigma_min) of drrac_gym.control.damping's schedules (eq. 28 for Lin-Wu); 0 for a law
+ * that is not damped. */
 static double law_rho(const law_t *law, double s) {
     const double *p = law->dparam;
-    if (law->law == LAW_RAC) return 0.0;
+    if (!LAWS[law->law].damped) return 0.0;
     if (law->damping == DAMP_CONSTANT) return p[0];
     if (law->damping == DAMP_LIN_WU) {
         double d = s - p[1];

@@ -1,25 +1,30 @@
 /*
- * A control tick's physics and measurement for N arms, in C, with the GIL released.
+ * An env step's control ticks for N arms in C, law included, with the GIL released: `run`.
  *
- * For each arm i whose `physics[i]` is set, the same calls in the same order as the Python loop of
- * drrac_gym.control.ArmController.integrate (which stays the reference): for each physics step,
+ * For each running arm, `ticks` times: the law's q_dd* (_law.h, from the measurement), the
+ * failure checks, the tick's record, then `nsub` physics steps under the computed torque
  *     mj_mulM(m, d, ctrl, qdd);  ctrl += qfrc_bias;      (tau = M(q) qdd* + f, eqs. 3-5)
  *     mj_step2(m, d);  mj_step1(m, d);
- * with the torque recomputed at every step ("physics" hold) or only at the first ("control").
- * Then, for every arm, the measurement the next tick's law reads (the same as
- * drrac_gym.control.arm_batch.BatchArmController._gather_arm in Python): mj_jacSite and mj_jacDot of the
- * site, the site's position and (mju_mat2Quat) orientation, time, qpos, qvel, which dofs have an active joint-limit
- * constraint, and the count of MuJoCo's instability warnings.
+ * recomputed at every step ("physics" hold) or only at the first ("control"), and the
+ * measurement the next tick reads: mj_jacSite and mj_jacDot of the site, its position and
+ * (mju_mat2Quat) orientation, time, qpos, qvel, the dofs with an active joint-limit constraint,
+ * and the count of MuJoCo's instability warnings. The reference in Python is
+ * drrac_gym.control.tick_loop.TickLoop's NumPy path (the same MuJoCo calls in the same order).
+ *
+ * The controller's settings come as one struct, spec_t, whose layout Python mirrors
+ * (drrac_gym.control.spec.CSpec) and checks against `tables()` at import, with the law,
+ * schedule and orientation-form names in enum order.
  *
  * Arms are split into contiguous chunks over `nthreads` threads of a pool (_pool.h); each arm has
  * its own mjData, and the mjModels are only read, so the arms never touch each other's memory.
  *
- * The structs come from the MuJoCo headers this was compiled against (drrac_gym.envs.kernel uses
- * the kernel only when that version is the loaded library's); the three MuJoCo functions come as
+ * The structs come from the MuJoCo headers this was compiled against (drrac_gym.control.kernel
+ * uses the kernel only when that version is the loaded library's); the MuJoCo functions come as
  * addresses from the libmujoco that the mujoco package has loaded, so nothing is linked.
  */
 #define PY_SSIZE_T_CLEAN
 #include <Python.h>
+#include <stddef.h>
 #include <stdint.h>
 #include <string.h>
 
@@ -60,25 +65,6 @@ static PyObject *bind(PyObject *self, PyObject *args) {
     mat2quat = (mat2quat_fn)(uintptr_t)a[5];
     Py_RETURN_NONE;
 }
-
-/* Everything one call needs; each thread reads it and writes its own arms' rows. */
-typedef struct {
-    mjModel **models;
-    mjData **datas;
-    const uint8_t *physics;
-    const double *qdd;    /* (N, nv) */
-    double *torque;       /* (N, nv) */
-    long nsub;
-    int recompute, site, body, rotation, rows, nv, nq;
-    double *jj;           /* (N, 2 rows, nv): [J_p; J_r; Jdot_p; Jdot_r] */
-    double *xpos;         /* (N, 3) */
-    double *xquat;        /* (N, 4): the site's orientation (rotation tasks only) */
-    double *time;         /* (N,) */
-    double *qpos;         /* (N, nq) */
-    double *qvel;         /* (N, nv) */
-    uint8_t *limit;       /* (N, nv) */
-    int32_t *unstable;    /* (N,) */
-} work_t;
 
 /* One arm's tick of physics: nsub x (mj_step2, mj_step1) under tau = M(q) qdd + f, recomputed
  * at every step or held from the first; the first step's tau goes to `torque` (nv). */
@@ -124,20 +110,20 @@ static void arm_measure(const mjModel *m, mjData *d, int site, int body, int rot
     *r->unstable = bad;
 }
 
-static rows_t arm_rows(const work_t *w, Py_ssize_t i) {
+/* The measurement buffer (N rows each): jj (N, 2 rows, nv) = [J_p; J_r; Jdot_p; Jdot_r], xpos (N, 3),
+ * xquat (N, 4, rotation tasks only), time (N,), qpos (N, nq), qvel (N, nv), limit (N, nv),
+ * unstable (N,). */
+typedef struct {
+    double *jj, *xpos, *xquat, *time, *qpos, *qvel;
+    uint8_t *limit;
+    int32_t *unstable;
+    int rows, nv, nq;
+} buffer_t;
+
+static rows_t arm_rows(const buffer_t *w, Py_ssize_t i) {
     rows_t r = {w->jj + i * 2 * w->rows * w->nv, w->xpos + 3 * i, w->xquat + 4 * i, w->time + i,
                 w->qpos + i * w->nq, w->qvel + i * w->nv, w->limit + i * w->nv, w->unstable + i};
     return r;
-}
-
-static void tick_arm(const void *ctx, Py_ssize_t i) {
-    const work_t *w = (const work_t *)ctx;
-    if (w->physics[i]) {
-        arm_physics(w->models[i], w->datas[i], w->qdd + i * w->nv, w->torque + i * w->nv,
-                    w->nsub, w->recompute);
-    }
-    rows_t r = arm_rows(w, i);
-    arm_measure(w->models[i], w->datas[i], w->site, w->body, w->rotation, &r);
 }
 
 /* `fn` called with `nargs` arguments where it takes `want`, after bind(): 0, or -1 with the
@@ -195,77 +181,32 @@ static int run_over_arms(const char *fn, arm_fn f, const void *ctx, Py_ssize_t n
     return failed;
 }
 
-#define NBUF 13
-/* tick(models, datas, physics, qdd, torque, jj, xpos, xquat, time, qpos, qvel, limit, unstable,
- *      nsub, recompute, site, body, rotation, nthreads)
- * models, datas: uint64 (N,) addresses of each arm's mjModel and mjData (same nq, nv);
- * physics: uint8 (N,), the arms to step; qdd (N, nv) in; the others out (see work_t). */
-static PyObject *tick(PyObject *self, PyObject *const *args, Py_ssize_t nargs) {
-    if (check_call("tick", nargs, NBUF + 6) < 0) return NULL;
-    long nsub = PyLong_AsLong(args[NBUF]);
-    int recompute = PyObject_IsTrue(args[NBUF + 1]);
-    long site = PyLong_AsLong(args[NBUF + 2]);
-    long body = PyLong_AsLong(args[NBUF + 3]);
-    int rotation = PyObject_IsTrue(args[NBUF + 4]);
-    long nthreads = PyLong_AsLong(args[NBUF + 5]);
-    if (PyErr_Occurred()) return NULL;
-    Py_buffer b[NBUF];
-    int held = 0;
-    Py_buffer *models = &b[0];
-    if (PyObject_GetBuffer(args[0], models, PyBUF_C_CONTIGUOUS) < 0) return NULL;
-    held = 1;
-    Py_ssize_t n = models->len / (Py_ssize_t)sizeof(uint64_t);
-    mjModel *const *mp = (mjModel *const *)models->buf;
-    PyObject *result = NULL;
-    if (n < 1 || models->itemsize != sizeof(uint64_t) || nsub < 0 || nthreads < 1 || site < 0
-        || body < 0 || !mp[0]) {
-        PyErr_SetString(PyExc_ValueError, "tick: bad arm count, step count, site or threads");
-        goto done;
-    }
-    int nv = (int)mp[0]->nv, nq = (int)mp[0]->nq, rows = rotation ? 6 : 3;
-    const Py_ssize_t count[NBUF] = {n, n, n, n * nv, n * nv, n * 2 * rows * nv, n * 3, n * 4,
-                                    n, n * nq, n * nv, n * nv, n};
-    const Py_ssize_t size[NBUF] = {8, 8, 1, 8, 8, 8, 8, 8, 8, 8, 8, 1, 4};
-    const char *names[NBUF] = {"models", "datas", "physics", "qdd", "torque", "jj", "xpos",
-                               "xquat", "time", "qpos", "qvel", "limit", "unstable"};
-    if (get_buffers("tick", args, b, 1, NBUF, count, size, 4, names, &held) < 0) goto done;
-    mjData *const *dp = (mjData *const *)b[1].buf;
-    if (check_arms("tick", mp, dp, n, site, body) < 0) goto done;
-    work_t w = {(mjModel **)mp, (mjData **)dp, b[2].buf, b[3].buf, b[4].buf, nsub, recompute,
-                (int)site, (int)body, rotation, rows, nv, nq, b[5].buf, b[6].buf, b[7].buf,
-                b[8].buf, b[9].buf, b[10].buf, b[11].buf, b[12].buf};
-    if (run_over_arms("tick", tick_arm, &w, n, nthreads) < 0) goto done;
-    result = Py_None;
-    Py_INCREF(result);
-done:
-    for (int k = 0; k < held; k++) PyBuffer_Release(&b[k]);
-    return result;
-}
-
 /* ---------------------------------------------------------------- a whole step's ticks */
 
-/* The controller's settings (drrac_gym.control.arm_batch.BatchArmController.native_settings):
- * icfg int32 [law, damping, form, rotation, m, nd, p, speed_limited, site, body, nsub,
- * recompute, ticks, then task_rows (m), driven (nd), held (nv - nd), axes (p)];
- * dcfg float64 [damping parameters (3), dt, C, max_speed, hold_kp, hold_kd, base (3),
- * failure speed^2, then kp (m), kd (m)]. */
-enum { I_LAW, I_DAMPING, I_FORM, I_ROTATION, I_M, I_ND, I_P, I_SPEED, I_SITE, I_BODY, I_NSUB,
-       I_RECOMPUTE, I_TICKS, I_COUNT };
-enum { D_DAMPING, D_DT = 3, D_C, D_MAX_SPEED, D_HOLD_KP, D_HOLD_KD, D_BASE, D_FAIL2 = 11,
-       D_COUNT };
+/* The controller's settings for one call (drrac_gym.control.spec.CSpec mirrors it field by field):
+ * law, damping (enum rows of _law.h), form (FORM_NONE for a position task), rotation (the site's
+ * rotation is measured), m task rows, nd driven joints of nv, p position rows, speed_limited, the
+ * site and its body, nsub physics steps per tick, recompute (torque hold "physics"), ticks per
+ * call; task_rows (m), driven (nd), held (nv - nd), axes (p); the damping parameters, dt [s],
+ * Wampler-Leifer's C [1/s], max_speed [m/s], hold_kp [1/s^2], hold_kd [1/s], the base position
+ * (3) [m], the failure speed squared [(rad/s)^2], and the gains kp (m) [1/s^2], kd (m) [1/s]. */
+typedef struct {
+    int32_t law, damping, form, rotation, m, nd, nv, p, speed_limited, site, body, nsub,
+        recompute, ticks;
+    int32_t task_rows[LAW_MAXM], driven[LAW_MAXN], held[LAW_MAXN], axes[3];
+    double dparam[3], dt, c, max_speed, hold_kp, hold_kd, base[3], fail2;
+    double kp[LAW_MAXM], kd[LAW_MAXM];
+} spec_t;
 
 typedef struct {
     mjModel **models;
     mjData **datas;
+    const spec_t *spec;
     law_t law;
-    int form, rotation, m, nd, p, sd, speed_limited, site, body, recompute, ticks, nv, nq, rows;
-    long nsub;
-    const int32_t *task_rows, *driven, *held, *axes;
-    double max_speed, hold_kp, hold_kd, base[3], fail2;
-    const double *kp, *kd;
+    int sd, nq, rows;
     const uint8_t *running;
     const double *targets, *q_hold; /* (N, sd), (N, nv) */
-    work_t meas;                    /* the measurement buffer */
+    buffer_t meas;
     /* records (N, ticks, ...): time, x (sd), qpos (nq), qvel (nv), sigma (m), vt (nd, nd),
      * qacc (nv), rho, torque (nv), limit (nv), valid */
     double *r_time, *r_x, *r_qpos, *r_qvel, *r_sigma, *r_vt, *r_qacc, *r_rho, *r_torque;
@@ -276,54 +217,51 @@ typedef struct {
  * Vt (nd x nd) and rho. Returns 0, or -1 if the law failed (non-finite J or no convergence). */
 static int arm_command(const loop_t *L, const rows_t *r, const double *target, const double *q_hold,
                        double *x, double *qdd, double *sigma, double *Vt, double *rho) {
-    int m = L->m, nd = L->nd, nv = L->nv, p = L->p, rows = L->rows;
+    const spec_t *S = L->spec;
+    int m = S->m, nd = S->nd, nv = S->nv, p = S->p, rows = L->rows;
     double e[LAW_MAXM], a[LAW_MAXM], J[LAW_MAXM * LAW_MAXN], U[LAW_MAXM * LAW_MAXM];
     double qd[LAW_MAXN], w[LAW_MAXN], out[LAW_MAXN];
-    for (int k = 0; k < p; k++) x[k] = r->xpos[L->axes[k]] - L->base[L->axes[k]];
-    if (L->rotation) {
+    for (int k = 0; k < p; k++) x[k] = r->xpos[S->axes[k]] - S->base[S->axes[k]];
+    if (S->rotation) {
         double sign = r->xquat[0] < 0.0 ? -1.0 : 1.0;
         for (int k = 0; k < 4; k++) x[3 + k] = sign * r->xquat[k];
     }
     for (int k = 0; k < p; k++) e[k] = target[k] - x[k];
-    if (L->form != FORM_NONE) law_orientation_error(target + 3, x + 3, L->form, e + 3);
-    for (int k = 0; k < m; k++) a[k] = L->kp[k] * e[k];
-    if (L->speed_limited) { /* eqs. 37-38 on the position rows */
+    if (S->form != FORM_NONE) law_orientation_error(target + 3, x + 3, S->form, e + 3);
+    for (int k = 0; k < m; k++) a[k] = S->kp[k] * e[k];
+    if (S->speed_limited) { /* eqs. 37-38 on the position rows */
         double s2 = 0.0;
         for (int k = 0; k < p; k++) {
-            double u = a[k] / L->kd[k];
+            double u = a[k] / S->kd[k];
             s2 += u * u;
         }
         double speed = sqrt(s2);
-        if (speed > L->max_speed) {
-            double scale = L->max_speed / speed;
+        if (speed > S->max_speed) {
+            double scale = S->max_speed / speed;
             for (int k = 0; k < p; k++) a[k] *= scale;
         }
     }
     for (int k = 0; k < m; k++) {
-        const double *jrow = r->jj + L->task_rows[k] * nv;
-        const double *drow = r->jj + (L->task_rows[k] + rows) * nv;
+        const double *jrow = r->jj + S->task_rows[k] * nv;
+        const double *drow = r->jj + (S->task_rows[k] + rows) * nv;
         double xdot = 0.0, jdq = 0.0;
         for (int j = 0; j < nv; j++) {
             xdot += jrow[j] * r->qvel[j];
             jdq += drow[j] * r->qvel[j];
         }
-        a[k] = a[k] - L->kd[k] * xdot - jdq;
-        for (int c = 0; c < nd; c++) J[k * nd + c] = jrow[L->driven[c]];
+        a[k] = a[k] - S->kd[k] * xdot - jdq;
+        for (int c = 0; c < nd; c++) J[k * nd + c] = jrow[S->driven[c]];
     }
-    for (int c = 0; c < nd; c++) qd[c] = r->qvel[L->driven[c]];
+    for (int c = 0; c < nd; c++) qd[c] = r->qvel[S->driven[c]];
     if (law_svd(J, m, nd, sigma, U, Vt) != 0) return -1;
     *rho = law_rho(&L->law, sigma[m - 1]);
-    const double *wp = NULL;
-    if (L->law.law == LAW_DRRAC || L->law.law == LAW_WAMPLER_LEIFER) {
-        double gain = L->law.law == LAW_DRRAC ? 1.0 / L->law.dt : L->law.c;
-        for (int c = 0; c < nd; c++) w[c] = qd[c] * gain;
-        wp = w;
-    }
-    law_combine(U, sigma, Vt, m, nd, a, *rho, wp, out);
-    for (int c = 0; c < nd; c++) qdd[L->driven[c]] = out[c];
+    law_rate_fn rate = LAWS[L->law.law].rate;
+    if (rate) rate(&L->law, qd, nd, w);
+    law_combine(U, sigma, Vt, m, nd, a, *rho, rate ? w : NULL, out);
+    for (int c = 0; c < nd; c++) qdd[S->driven[c]] = out[c];
     for (int h = 0; h < nv - nd; h++) {
-        int j = L->held[h];
-        qdd[j] = L->hold_kp * (q_hold[j] - r->qpos[j]) - L->hold_kd * r->qvel[j];
+        int j = S->held[h];
+        qdd[j] = S->hold_kp * (q_hold[j] - r->qpos[j]) - S->hold_kd * r->qvel[j];
     }
     return 0;
 }
@@ -338,11 +276,12 @@ static double norm2(const double *u, int n) {
  * a failure (law, speed, or one of MuJoCo's instability warnings) with failed[i] set. */
 static void loop_arm(const void *ctx, Py_ssize_t i) {
     const loop_t *L = (const loop_t *)ctx;
+    const spec_t *S = L->spec;
     const mjModel *mod = L->models[i];
     mjData *d = L->datas[i];
-    int nv = L->nv, nq = L->nq, m = L->m, nd = L->nd, sd = L->sd, T = L->ticks;
+    int nv = S->nv, nq = L->nq, m = S->m, nd = S->nd, sd = L->sd, T = S->ticks;
     rows_t r = arm_rows(&L->meas, i);
-    arm_measure(mod, d, L->site, L->body, L->rotation, &r);
+    arm_measure(mod, d, S->site, S->body, S->rotation, &r);
     int32_t bad0 = *r.unstable;
     L->failed[i] = 0;
     if (!L->running[i]) return;
@@ -355,7 +294,7 @@ static void loop_arm(const void *ctx, Py_ssize_t i) {
                               L->r_vt + row * nd * nd, L->r_rho + row);
         if (!bad) {
             for (int j = 0; j < nv; j++) next[j] = r.qvel[j] + L->law.dt * qdd[j];
-            bad = !(norm2(next, nv) < L->fail2);
+            bad = !(norm2(next, nv) < S->fail2);
         }
         if (bad) {
             L->failed[i] = 1;
@@ -365,9 +304,9 @@ static void loop_arm(const void *ctx, Py_ssize_t i) {
         memcpy(L->r_qpos + row * nq, r.qpos, (size_t)nq * sizeof(double));
         memcpy(L->r_qvel + row * nv, r.qvel, (size_t)nv * sizeof(double));
         memcpy(L->r_limit + row * nv, r.limit, (size_t)nv);
-        arm_physics(mod, d, qdd, L->r_torque + row * nv, L->nsub, L->recompute);
-        arm_measure(mod, d, L->site, L->body, L->rotation, &r);
-        if (!(norm2(r.qvel, nv) < L->fail2) || *r.unstable != bad0) {
+        arm_physics(mod, d, qdd, L->r_torque + row * nv, S->nsub, S->recompute);
+        arm_measure(mod, d, S->site, S->body, S->rotation, &r);
+        if (!(norm2(r.qvel, nv) < S->fail2) || *r.unstable != bad0) {
             L->failed[i] = 1;
             return;
         }
@@ -375,10 +314,25 @@ static void loop_arm(const void *ctx, Py_ssize_t i) {
     }
 }
 
-#define NRUN 27
-/* run(icfg, dcfg, models, datas, running, targets, q_hold, jj, xpos, xquat, time, qpos, qvel,
- *     limit, unstable, r_time, r_x, r_qpos, r_qvel, r_sigma, r_vt, r_qacc, r_rho, r_torque,
- *     r_limit, r_valid, failed, nthreads): a step's ticks of N arms (see loop_t). */
+/* A spec that the kernel can run for arms of nv joints: 0, or -1 with the Python error set. */
+static int check_spec(const spec_t *S, int nv) {
+    int ok = S->law >= 0 && S->law < LAW_COUNT && S->damping >= 0 && S->damping < DAMPING_COUNT
+        && S->form >= FORM_NONE && S->form < FORM_COUNT && S->m >= 1 && S->m <= LAW_MAXM
+        && S->nd >= S->m && S->nd <= nv && S->nv == nv && nv <= LAW_MAXN && S->p >= 1
+        && S->p <= 3 && S->ticks >= 1 && S->nsub >= 1 && (S->form == FORM_NONE) == !S->rotation;
+    for (int k = 0; ok && k < S->m; k++) ok = S->task_rows[k] >= 0 && S->task_rows[k] < 6;
+    for (int k = 0; ok && k < S->nd; k++) ok = S->driven[k] >= 0 && S->driven[k] < nv;
+    for (int k = 0; ok && k < nv - S->nd; k++) ok = S->held[k] >= 0 && S->held[k] < nv;
+    for (int k = 0; ok && k < S->p; k++) ok = S->axes[k] >= 0 && S->axes[k] < 3;
+    if (!ok) PyErr_SetString(PyExc_ValueError, "run: spec does not fit this arm or the kernel");
+    return ok ? 0 : -1;
+}
+
+#define NRUN 26
+/* run(spec, models, datas, running, targets, q_hold, jj, xpos, xquat, time, qpos, qvel, limit,
+ *     unstable, r_time, r_x, r_qpos, r_qvel, r_sigma, r_vt, r_qacc, r_rho, r_torque, r_limit,
+ *     r_valid, failed, nthreads): a step's ticks of N arms (see loop_t); spec: a spec_t's bytes;
+ * models, datas: uint64 (N,) addresses of each arm's mjModel and mjData (same nq, nv). */
 static PyObject *run(PyObject *self, PyObject *const *args, Py_ssize_t nargs) {
     if (check_call("run", nargs, NRUN + 1) < 0) return NULL;
     long nthreads = PyLong_AsLong(args[NRUN]);
@@ -392,67 +346,98 @@ static PyObject *run(PyObject *self, PyObject *const *args, Py_ssize_t nargs) {
     held = 1;
     if (PyObject_GetBuffer(args[1], &b[1], PyBUF_C_CONTIGUOUS) < 0) goto done;
     held = 2;
-    if (PyObject_GetBuffer(args[2], &b[2], PyBUF_C_CONTIGUOUS) < 0) goto done;
-    held = 3;
-    const int32_t *ic = (const int32_t *)b[0].buf;
-    const double *dc = (const double *)b[1].buf;
-    Py_ssize_t n = b[2].len / (Py_ssize_t)sizeof(uint64_t);
-    mjModel *const *mp = (mjModel *const *)b[2].buf;
-    if (b[0].itemsize != 4 || b[0].len < I_COUNT * 4 || b[1].itemsize != 8 || b[2].itemsize != 8
-        || n < 1 || nthreads < 1 || !mp[0]) {
-        PyErr_SetString(PyExc_ValueError, "run: bad settings, arm count or threads");
+    Py_ssize_t n = b[1].len / (Py_ssize_t)sizeof(uint64_t);
+    mjModel *const *mp = (mjModel *const *)b[1].buf;
+    if (b[0].len != (Py_ssize_t)sizeof(spec_t) || b[1].itemsize != 8 || n < 1 || nthreads < 1
+        || !mp[0]) {
+        PyErr_SetString(PyExc_ValueError, "run: bad spec size, arm count or threads");
         goto done;
     }
-    int nv = (int)mp[0]->nv, nq = (int)mp[0]->nq, m = ic[I_M], nd = ic[I_ND], p = ic[I_P];
-    int rotation = ic[I_ROTATION], rows = rotation ? 6 : 3, T = ic[I_TICKS];
-    int sd = rotation ? 7 : p;
-    if (m < 1 || m > LAW_MAXM || nd < m || nd > nv || nv > LAW_MAXN || p < 1 || p > 3 || T < 1
-        || b[0].len != (I_COUNT + m + nd + (nv - nd) + p) * 4 || b[1].len != (D_COUNT + 2 * m) * 8) {
-        PyErr_SetString(PyExc_ValueError, "run: settings of the wrong size for this arm");
-        goto done;
-    }
-    const Py_ssize_t count[NRUN] = {0, 0, n, n, n, n * sd, n * nv, n * 2 * rows * nv, n * 3, n * 4,
+    const spec_t *S = (const spec_t *)b[0].buf;
+    int nv = (int)mp[0]->nv, nq = (int)mp[0]->nq, m = S->m, nd = S->nd, T = S->ticks;
+    if (check_spec(S, nv) < 0) goto done;
+    int rows = S->rotation ? 6 : 3, sd = S->rotation ? 7 : S->p;
+    const Py_ssize_t count[NRUN] = {0, n, n, n, n * sd, n * nv, n * 2 * rows * nv, n * 3, n * 4,
         n, n * nq, n * nv, n * nv, n, n * T, n * T * sd, n * T * nq, n * T * nv, n * T * m,
         n * T * nd * nd, n * T * nv, n * T, n * T * nv, n * T * nv, n * T, n};
-    const Py_ssize_t size[NRUN] = {4, 8, 8, 8, 1, 8, 8, 8, 8, 8, 8, 8, 8, 1, 4, 8, 8, 8, 8, 8, 8, 8,
+    const Py_ssize_t size[NRUN] = {1, 8, 8, 1, 8, 8, 8, 8, 8, 8, 8, 8, 1, 4, 8, 8, 8, 8, 8, 8, 8,
                                    8, 8, 1, 1, 1};
-    const char *names[NRUN] = {"icfg", "dcfg", "models", "datas", "running", "targets", "q_hold",
-        "jj", "xpos", "xquat", "time", "qpos", "qvel", "limit", "unstable", "r_time", "r_x",
-        "r_qpos", "r_qvel", "r_sigma", "r_vt", "r_qacc", "r_rho", "r_torque", "r_limit",
-        "r_valid", "failed"};
-    if (get_buffers("run", args, b, 3, NRUN, count, size, 7, names, &held) < 0) goto done;
-    mjData *const *dp = (mjData *const *)b[3].buf;
-    int site = ic[I_SITE], body = ic[I_BODY];
-    if (check_arms("run", mp, dp, n, site, body) < 0) goto done;
-    const int32_t *idx = ic + I_COUNT;
+    const char *names[NRUN] = {"spec", "models", "datas", "running", "targets", "q_hold", "jj",
+        "xpos", "xquat", "time", "qpos", "qvel", "limit", "unstable", "r_time", "r_x", "r_qpos",
+        "r_qvel", "r_sigma", "r_vt", "r_qacc", "r_rho", "r_torque", "r_limit", "r_valid",
+        "failed"};
+    if (get_buffers("run", args, b, 2, NRUN, count, size, 6, names, &held) < 0) goto done;
+    mjData *const *dp = (mjData *const *)b[2].buf;
+    if (check_arms("run", mp, dp, n, S->site, S->body) < 0) goto done;
     L.models = (mjModel **)mp;
     L.datas = (mjData **)dp;
-    law_t law = {ic[I_LAW], ic[I_DAMPING], {dc[0], dc[1], dc[2]}, dc[D_DT], dc[D_C]};
+    L.spec = S;
+    law_t law = {S->law, S->damping, {S->dparam[0], S->dparam[1], S->dparam[2]}, S->dt, S->c};
     L.law = law;
-    L.form = ic[I_FORM];
-    L.rotation = rotation;
-    L.m = m, L.nd = nd, L.p = p, L.sd = sd, L.nv = nv, L.nq = nq, L.rows = rows, L.ticks = T;
-    L.speed_limited = ic[I_SPEED];
-    L.site = site, L.body = body, L.nsub = ic[I_NSUB], L.recompute = ic[I_RECOMPUTE];
-    L.task_rows = idx, L.driven = idx + m, L.held = idx + m + nd, L.axes = idx + m + nv;
-    L.max_speed = dc[D_MAX_SPEED], L.hold_kp = dc[D_HOLD_KP], L.hold_kd = dc[D_HOLD_KD];
-    memcpy(L.base, dc + D_BASE, 3 * sizeof(double));
-    L.fail2 = dc[D_FAIL2];
-    L.kp = dc + D_COUNT, L.kd = dc + D_COUNT + m;
-    L.running = b[4].buf, L.targets = b[5].buf, L.q_hold = b[6].buf;
-    work_t meas = {L.models, L.datas, NULL, NULL, NULL, L.nsub, L.recompute, site, body, rotation,
-                   rows, nv, nq, b[7].buf, b[8].buf, b[9].buf, b[10].buf, b[11].buf, b[12].buf,
-                   b[13].buf, b[14].buf};
+    L.sd = sd, L.nq = nq, L.rows = rows;
+    L.running = b[3].buf, L.targets = b[4].buf, L.q_hold = b[5].buf;
+    buffer_t meas = {b[6].buf, b[7].buf, b[8].buf, b[9].buf, b[10].buf, b[11].buf, b[12].buf,
+                     b[13].buf, rows, nv, nq};
     L.meas = meas;
-    L.r_time = b[15].buf, L.r_x = b[16].buf, L.r_qpos = b[17].buf, L.r_qvel = b[18].buf;
-    L.r_sigma = b[19].buf, L.r_vt = b[20].buf, L.r_qacc = b[21].buf, L.r_rho = b[22].buf;
-    L.r_torque = b[23].buf, L.r_limit = b[24].buf, L.r_valid = b[25].buf, L.failed = b[26].buf;
+    L.r_time = b[14].buf, L.r_x = b[15].buf, L.r_qpos = b[16].buf, L.r_qvel = b[17].buf;
+    L.r_sigma = b[18].buf, L.r_vt = b[19].buf, L.r_qacc = b[20].buf, L.r_rho = b[21].buf;
+    L.r_torque = b[22].buf, L.r_limit = b[23].buf, L.r_valid = b[24].buf, L.failed = b[25].buf;
     if (run_over_arms("run", loop_arm, &L, n, nthreads) < 0) goto done;
     result = Py_None;
     Py_INCREF(result);
 done:
     for (int k = 0; k < held; k++) PyBuffer_Release(&b[k]);
     return result;
+}
+
+/* A tuple of C strings as Python str. */
+static PyObject *names_tuple(const char *const *names, int n) {
+    PyObject *t = PyTuple_New(n);
+    for (int k = 0; t && k < n; k++) {
+        PyObject *s = PyUnicode_FromString(names[k]);
+        if (!s) {
+            Py_DECREF(t);
+            return NULL;
+        }
+        PyTuple_SET_ITEM(t, k, s);
+    }
+    return t;
+}
+
+#define SPEC_FIELD(f) {#f, offsetof(spec_t, f), sizeof(((spec_t *)0)->f)},
+static PyObject *tables(PyObject *self, PyObject *unused) {
+    static const struct { const char *name; size_t offset, size; } fields[] = {
+        SPEC_FIELD(law) SPEC_FIELD(damping) SPEC_FIELD(form) SPEC_FIELD(rotation) SPEC_FIELD(m)
+        SPEC_FIELD(nd) SPEC_FIELD(nv) SPEC_FIELD(p) SPEC_FIELD(speed_limited) SPEC_FIELD(site)
+        SPEC_FIELD(body) SPEC_FIELD(nsub) SPEC_FIELD(recompute) SPEC_FIELD(ticks)
+        SPEC_FIELD(task_rows) SPEC_FIELD(driven) SPEC_FIELD(held) SPEC_FIELD(axes)
+        SPEC_FIELD(dparam) SPEC_FIELD(dt) SPEC_FIELD(c) SPEC_FIELD(max_speed) SPEC_FIELD(hold_kp)
+        SPEC_FIELD(hold_kd) SPEC_FIELD(base) SPEC_FIELD(fail2) SPEC_FIELD(kp) SPEC_FIELD(kd)};
+    int nf = (int)(sizeof fields / sizeof fields[0]);
+    const char *laws[LAW_COUNT];
+    for (int k = 0; k < LAW_COUNT; k++) laws[k] = LAWS[k].name;
+    PyObject *layout = PyTuple_New(nf);
+    for (int k = 0; layout && k < nf; k++) {
+        PyObject *row = Py_BuildValue("(snn)", fields[k].name, (Py_ssize_t)fields[k].offset,
+                                      (Py_ssize_t)fields[k].size);
+        if (!row) {
+            Py_CLEAR(layout);
+            break;
+        }
+        PyTuple_SET_ITEM(layout, k, row);
+    }
+    PyObject *l = names_tuple(laws, LAW_COUNT), *d = names_tuple(DAMPINGS, DAMPING_COUNT);
+    PyObject *f = names_tuple(FORMS, FORM_COUNT), *out = NULL;
+    if (layout && l && d && f) {
+        out = Py_BuildValue("{sOsOsOsOsnsisi}", "laws", l, "dampings", d, "forms", f, "spec", layout,
+                            "spec_size", (Py_ssize_t)sizeof(spec_t), "max_joints", LAW_MAXN,
+                            "max_rows", LAW_MAXM);
+    }
+    Py_XDECREF(layout);
+    Py_XDECREF(l);
+    Py_XDECREF(d);
+    Py_XDECREF(f);
+    return out;
 }
 
 static PyObject *header_version(PyObject *self, PyObject *unused) {
@@ -463,13 +448,13 @@ static PyMethodDef methods[] = {
     {"bind", bind, METH_VARARGS,
      "bind(mj_step1, mj_step2, mj_mulM, mj_jacSite, mj_jacDot, mju_mat2Quat): the functions' "
      "addresses."},
-    {"tick", (PyCFunction)(void (*)(void))tick, METH_FASTCALL,
-     "tick(models, datas, physics, qdd, torque, jj, xpos, xquat, time, qpos, qvel, limit, "
-     "unstable, nsub, recompute, site, body, rotation, nthreads)"},
     {"run", (PyCFunction)(void (*)(void))run, METH_FASTCALL,
-     "run(icfg, dcfg, models, datas, running, targets, q_hold, jj, xpos, xquat, time, qpos, qvel, "
+     "run(spec, models, datas, running, targets, q_hold, jj, xpos, xquat, time, qpos, qvel, "
      "limit, unstable, r_time, r_x, r_qpos, r_qvel, r_sigma, r_vt, r_qacc, r_rho, r_torque, "
      "r_limit, r_valid, failed, nthreads): a step's control ticks of N arms, law included."},
+    {"tables", tables, METH_NOARGS,
+     "The law, damping and orientation-form names in enum order, spec_t's fields (name, offset, "
+     "size) and size, and the largest joint and task-row counts."},
     {"header_version", header_version, METH_NOARGS,
      "The mjVERSION_HEADER this extension was compiled against."},
     {NULL, NULL, 0, NULL},

@@ -6,10 +6,11 @@ MuJoCo's instability count). Each tick it reads the buffer, forms a* (eq. 6; eqs
 V_max) and solves the law for all arms with one batched SVD
 (:meth:`~drrac_gym.control.controller.ResolvedAccelerationController.solve_batch`); the held
 joints get their joint-space PD. :meth:`physics` runs the tick's physics steps under the computed
-torque τ = M(q) q̈* + f(q, q̇) (eqs. 3–5) and refills the buffer: in the compiled kernel
-(:mod:`drrac_gym.control.kernel`, threaded over arms, GIL released) when it is built, else in Python
-with the same MuJoCo calls in the same order. Every arm's row has the bits it would get alone:
-:class:`~drrac_gym.control.ArmController` is this class with N = 1.
+torque τ = M(q) q̈* + f(q, q̇) (eqs. 3–5) and refills the buffer. This is the Python reference;
+:meth:`compiled_spec` hands the same controller to the compiled step of
+:mod:`drrac_gym.control.kernel`, which :class:`~drrac_gym.control.tick_loop.TickLoop` runs. Every
+arm's row has the bits it would get alone: :class:`~drrac_gym.control.ArmController` is this class
+with N = 1.
 
 Precondition: each data's position and velocity stages are up to date (``mj_forward`` after
 setting qpos/qvel by hand; ``mj_step1`` after ``mj_step2``), and :meth:`gather` has run since the
@@ -28,10 +29,11 @@ import numpy as np
 from drrac_gym import validation as check
 from drrac_gym.errors import InvalidArgumentError
 
-from .command import ORIENTATION_FORMS, task_acceleration
+from .command import task_acceleration
 from .controller import BatchLawResult, ResolvedAccelerationController
-from .damping import ConstantDamping, LinWuDamping, NakamuraDamping, as_damping
+from .damping import LinWuDamping, as_damping
 from .laws import LAW_NAMES
+from .spec import ControllerSpec, pack
 from .task_space import PositionSpace, TaskSpace
 
 __all__ = ["TORQUE_HOLDS", "BatchArmController", "BatchOutput", "check_joint_motors",
@@ -131,9 +133,7 @@ class BatchArmController:
         base_position: world position (3,) [m] of the base frame (axes as the world's), in which
             x and targets are given.
         torque_hold: one of :data:`TORQUE_HOLDS`.
-        num_threads: threads of the compiled kernel over the arms (default 1).
-        python_physics: run physics and measurement in Python even where the kernel is built
-            (the kernel's reference).
+        num_threads: threads of the compiled step over the arms (default 1).
     """
 
     #: The (N, ...) arrays with one row per arm.
@@ -159,7 +159,6 @@ class BatchArmController:
         base_position: Sequence[float] = (0.0, 0.0, 0.0),
         torque_hold: str = "physics",
         num_threads: int = 1,
-        python_physics: bool = False,
     ) -> None:
         self.models, self.datas = list(models), list(datas)
         if not self.datas or len(self.models) != len(self.datas):
@@ -214,13 +213,19 @@ class BatchArmController:
             C=float(np.mean(self.kd)) if self.law_name == "wampler_leifer" else None,
         )
         self.base = check.finite_vector("base_position", base_position, 3)
-        self._allocate(python_physics)
+        self.spec = ControllerSpec(
+            law=self.law_name, damping=self.damping, kp=self.kp, kd=self.kd,
+            max_speed=self.max_speed, control_period=self.control_period,
+            wampler_leifer_c=float(np.mean(self.kd)) if self.law_name == "wampler_leifer" else 0.0,
+            driven=tuple(self.driven.tolist()), held=tuple(self.held.tolist()),
+            hold_kp=self.hold_kp, hold_kd=self.hold_kd, torque_hold=self.torque_hold,
+            base=tuple(self.base.tolist()),
+        )
+        self._allocate()
 
-    def _allocate(self, python_physics: bool) -> None:
-        """The measurement buffer, the index maps of task rows and driven joints, and the
-        kernel's arguments."""
-        from .kernel import RUN, TICK
-
+    def _allocate(self) -> None:
+        """The measurement buffer, the index maps of task rows and driven joints, and the arms'
+        addresses for the compiled step."""
         model, ts, N = self.models[0], self.task_space, len(self.datas)
         nv, nq = model.nv, model.nq
         self.n_arms = N
@@ -244,18 +249,12 @@ class BatchArmController:
         self._task_rows = task_rows
         self._xdot_rows, self._jdq_rows = task_rows, index_of(np.asarray(ts.rows) + rows)
         self._position_rows = slice(0, ts.position_dim)
-        self._kernel = None if python_physics else TICK
-        self._run = None if python_physics else RUN
-        self._addresses = (np.array([m._address for m in self.models], dtype=np.uint64),
-                           np.array([d._address for d in self.datas], dtype=np.uint64))
-        self._idle = np.zeros(N, dtype=np.uint8)
+        self.addresses = (np.array([m._address for m in self.models], dtype=np.uint64),
+                          np.array([d._address for d in self.datas], dtype=np.uint64))
 
     # ------------------------------------------------------------------ measurement
     def gather(self) -> None:
         """Refill the measurement buffer from every arm's data."""
-        if self._kernel is not None:
-            self._run_kernel(self._idle, self._torque)
-            return
         for i in range(self.n_arms):
             self._gather_arm(i)
 
@@ -280,43 +279,24 @@ class BatchArmController:
             limit[m.jnt_dofadr[d.efc_id[: d.nefc][active]]] = 1
         self.unstable[i] = sum(d.warning.number[INSTABILITY_WARNINGS].tolist())
 
-    def _run_kernel(self, physics: np.ndarray, qdd: np.ndarray) -> None:
-        self._kernel(*self._addresses, physics, qdd, self._torque, self.jj, self.xpos, self.xquat,
-                     self.time, self.qpos, self.qvel, self.limit, self.unstable, self.substeps,
-                     self.torque_hold == "physics", self._site, self._site_body, self._rotation,
-                     self.num_threads)
-
     # ------------------------------------------------------------------ control
-    def native_settings(self, ticks: int, failure_speed: float
-                        ) -> tuple[Callable[..., None], np.ndarray, np.ndarray] | None:
-        """The compiled step (``RUN`` of :mod:`~drrac_gym.control.kernel`) and its settings
-        (``_tick.c``'s ``icfg`` int32 and ``dcfg`` float64) for ``ticks`` control ticks per call,
-        or None where the law must run in NumPy: no kernel, ``python_physics``, a damping
-        schedule other than :class:`LinWuDamping`, :class:`ConstantDamping` and
-        :class:`NakamuraDamping`, or more than 16 joints."""
-        damping, model = self.damping, self.models[0]
-        kinds = {ConstantDamping: (0, ("rho",)), LinWuDamping: (1, ("rho_max", "sigma_0", "k")),
-                 NakamuraDamping: (2, ("rho_0", "epsilon"))}
-        if self._run is None or type(damping) not in kinds or model.nv > 16:
-            return None
-        kind, fields = kinds[type(damping)]
+    def compiled_spec(self, ticks: int, failure_speed: float) -> bytes | None:
+        """:attr:`spec` as the compiled step's ``spec_t`` (:func:`~drrac_gym.control.spec.pack`)
+        for ``ticks`` control ticks per call and a failure speed [rad/s], or None where only
+        Python runs it (a damping schedule of the user's, more than 16 joints)."""
         ts = self.task_space
-        form = ORIENTATION_FORMS.index(ts.form) if ts.needs_rotation else -1
-        p = ts.position_dim
-        axes = list(range(3)) if ts.needs_rotation else list(ts.rows)
-        icfg = np.array(
-            [LAW_NAMES.index(self.law_name), kind, form, int(self._rotation), ts.dim,
-             self.driven.size, p, self.max_speed is not None, self._site, self._site_body,
-             self.substeps, self.torque_hold == "physics", ticks,
-             *ts.rows, *self.driven, *self.held, *axes], dtype=np.int32)
-        params = [float(getattr(damping, f)) for f in fields]
-        dcfg = np.array(
-            [*params, *[0.0] * (3 - len(params)), self.control_period,
-             float(np.mean(self.kd)) if self.law_name == "wampler_leifer" else 0.0,
-             0.0 if self.max_speed is None else self.max_speed, self.hold_kp, self.hold_kd,
-             *self.base, failure_speed**2, *np.broadcast_to(self.kp, ts.dim),
-             *np.broadcast_to(self.kd, ts.dim)], dtype=np.float64)
-        return self._run, icfg, dcfg
+        return pack(self.spec, nv=self.models[0].nv, task_rows=tuple(ts.rows),
+                    axes=(0, 1, 2) if ts.needs_rotation else tuple(ts.rows),
+                    form=ts.form if ts.needs_rotation else None, rotation=self._rotation,
+                    site=self._site, body=self._site_body, substeps=self.substeps, ticks=ticks,
+                    failure_speed=failure_speed)
+
+    def task_jacobian(self, rows: slice | np.ndarray) -> np.ndarray:
+        """The task Jacobians over the driven joints (N_rows, m, n_driven) of the buffer's
+        ``rows``, as last measured (a view where the index maps allow it)."""
+        if self._jac_task is not None:
+            return self._jac_task[rows]
+        return self.jj[rows][:, self._task_rows][:, :, self.driven]
 
     def command_batch(self, targets: np.ndarray) -> BatchOutput:
         """One control tick's q̈* of every arm towards ``targets`` (N, state_dim), base frame,
@@ -324,9 +304,7 @@ class BatchArmController:
         x = self.task_space.state(self.xpos, self.xquat, self.base)
         qvel, jj = self.qvel, self.jj
         v = np.matmul(jj, qvel[:, :, None])[:, :, 0]
-        jac = self._jac_task
-        if jac is None:
-            jac = jj[:, self._task_rows][:, :, self.driven]
+        jac = self.task_jacobian(slice(None))
         a = task_acceleration(
             self.task_space.error(x, targets), v[:, self._xdot_rows], v[:, self._jdq_rows],
             self.kp, self.kd, max_speed=self.max_speed, speed_rows=self._position_rows,
@@ -345,9 +323,6 @@ class BatchArmController:
         """One tick's physics steps of the ``arms`` (N,) bool under the computed torque for
         ``qdd`` (N, nv), then :meth:`gather`. Returns each stepped arm's first-step τ (N, nv)
         [N m] (a buffer the next call overwrites)."""
-        if self._kernel is not None:
-            self._run_kernel(arms.view(np.uint8), np.ascontiguousarray(qdd))
-            return self._torque
         for i in np.flatnonzero(arms).tolist():
             self._torque[i] = self._integrate_arm(i, qdd[i])
             self._gather_arm(i)

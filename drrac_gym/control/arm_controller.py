@@ -73,8 +73,7 @@ class ArmController(BatchArmController):
         one.models, one.datas = batch.models[rows], batch.datas[rows]
         one.model, one.data = batch.models[i], batch.datas[i]
         one.n_arms, one.num_threads = 1, 1
-        one._addresses = tuple(a[rows] for a in batch._addresses)
-        one._idle = batch._idle[rows]
+        one.addresses = tuple(a[rows] for a in batch.addresses)
         one._jac_task = None if batch._jac_task is None else batch._jac_task[rows]
         return one
 

@@ -2,7 +2,6 @@
 
 from __future__ import annotations
 
-from collections.abc import Callable
 from typing import NamedTuple
 
 import numpy as np
@@ -11,7 +10,7 @@ from drrac_gym import validation as check
 from drrac_gym.errors import ArgumentTypeError, InvalidArgumentError
 
 from .damping import DampingSchedule, LinWuDamping, as_damping
-from .laws import LAW_NAMES, LawResult, _solve, combine, rac_acceleration
+from .laws import LAW_NAMES, LAWS, LawResult, batch_svd, combine
 
 __all__ = ["BatchLawResult", "ResolvedAccelerationController"]
 
@@ -33,44 +32,6 @@ class BatchLawResult(NamedTuple):
     Vt: np.ndarray
     rho: np.ndarray
     failed: np.ndarray
-
-
-try:  # NumPy's own gufunc behind np.linalg.svd (full matrices), without its per-call wrapper
-    from numpy.linalg._umath_linalg import svd_f as _svd_gufunc
-except ImportError:  # pragma: no cover (a NumPy without it: the public function, same bits)
-    _svd_gufunc = None
-
-
-def _batch_svd(J: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
-    """``np.linalg.svd`` of a stack (N, m, n) (one LAPACK ``gesdd`` per arm, the bits of
-    :func:`~drrac_gym.control.laws.svd` for each), with the arms that fail marked instead of
-    failing the stack: returns U, σ, Vᵀ and the failure mask (N,).
-
-    NumPy's gufunc is called directly (it is what ``np.linalg.svd`` calls: the same bits, a
-    third of the call's cost for one arm); an arm whose J is not finite or whose ``gesdd`` does
-    not converge gets NaN there (NumPy's convention), which marks it failed."""
-    if _svd_gufunc is not None:
-        with np.errstate(invalid="ignore"):
-            U, sigma, Vt = _svd_gufunc(J, signature="d->ddd")
-    else:
-        try:
-            U, sigma, Vt = np.linalg.svd(J)
-        except np.linalg.LinAlgError:
-            U, sigma, Vt = _svd_each(J)
-    return U, sigma, Vt, ~np.isfinite(sigma[:, 0])
-
-
-def _svd_each(J: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
-    """``np.linalg.svd`` arm by arm, NaN for the arms where it fails."""
-    U = np.full((J.shape[0], J.shape[1], J.shape[1]), np.nan)
-    sigma = np.full(J.shape[:2], np.nan)
-    Vt = np.full((J.shape[0], J.shape[2], J.shape[2]), np.nan)
-    for i, Ji in enumerate(J):
-        try:
-            U[i], sigma[i], Vt[i] = np.linalg.svd(Ji)
-        except np.linalg.LinAlgError:
-            pass
-    return U, sigma, Vt
 
 
 def _check_C(C: object) -> float | np.ndarray:
@@ -109,7 +70,7 @@ class ResolvedAccelerationController:
     Calling it with J (m, n), a* (m,) and q̇ (n,) [rad/s] returns the law's ``LawResult``.
     """
 
-    __slots__ = ("_C", "_damping", "_dt", "_fn", "_law")
+    __slots__ = ("_C", "_damping", "_dt", "_law", "_row")
 
     def __init__(
         self,
@@ -127,21 +88,7 @@ class ResolvedAccelerationController:
         except ArgumentTypeError as err:  # the law's contract: any bad dt is a ValueError
             raise InvalidArgumentError(str(err)) from None
         self._C = _check_C(C) if law == "wampler_leifer" else C
-        self._fn = self._bind()
-
-    def _bind(self) -> Callable[[np.ndarray, np.ndarray, np.ndarray], LawResult]:
-        damping = self._damping
-        if self._law == "rac":
-            return lambda J, a, qd: rac_acceleration(J, a)
-        if self._law == "darac":
-            return lambda J, a, qd: _solve(J, a, damping, None)
-        if self._law == "drrac":
-            inv_dt = 1.0 / self._dt
-            return lambda J, a, qd: _solve(J, a, damping, qd * inv_dt)
-        C = self._C
-        if isinstance(C, np.ndarray):
-            return lambda J, a, qd: _solve(J, a, damping, C @ qd)
-        return lambda J, a, qd: _solve(J, a, damping, qd * C)
+        self._row = LAWS[law]
 
     @property
     def law(self) -> str:
@@ -164,26 +111,23 @@ class ResolvedAccelerationController:
         return self._C
 
     def __call__(self, J: np.ndarray, a: np.ndarray, qd: np.ndarray) -> LawResult:
-        return self._fn(J, a, qd)
+        out = self.solve_batch(np.asarray(J, dtype=float)[None], np.asarray(a, dtype=float)[None],
+                               np.asarray(qd, dtype=float)[None])
+        if out.failed[0]:
+            raise np.linalg.LinAlgError("SVD did not converge")
+        return LawResult(out.qdd[0], out.sigma[0], out.Vt[0], float(out.rho[0]))
 
     def solve_batch(self, J: np.ndarray, a: np.ndarray, qd: np.ndarray) -> BatchLawResult:
         """The law for N arms at once: J (N, m, n), a* (N, m), q̇ (N, n) [rad/s]. One batched
         SVD; ρ from each arm's σ_min through the schedule; each arm's row has the bits that
         ``self(J[i], a[i], qd[i])`` gives."""
-        U, sigma, Vt, failed = _batch_svd(J)
-        if self._law == "rac":
-            rho = np.zeros(J.shape[0])
-        else:
+        U, sigma, Vt, failed = batch_svd(J)
+        if self._row.damped:
             damping = self._damping
             rho = np.array([float(damping(s)) for s in sigma[:, -1].tolist()])
-        if self._law in ("rac", "darac"):
-            w = None
-        elif self._law == "drrac":
-            w = qd * (1.0 / self._dt)
-        elif isinstance(self._C, np.ndarray):
-            w = np.matmul(self._C, qd[:, :, None])[:, :, 0]
         else:
-            w = qd * self._C
+            rho = np.zeros(J.shape[0])
+        w = self._row.rate(qd, self._dt, self._C)
         return BatchLawResult(combine(U, sigma, Vt, a, rho, w), sigma, Vt, rho, failed)
 
     def __repr__(self) -> str:

@@ -11,6 +11,9 @@ All damped laws are one formula in the SVD basis (with the convention σ_i = 0 f
     q̈* = V [ σ/(σ² + ρ²) · (Uᵀ a*) − ρ²/(σ² + ρ²) · (Vᵀ w) ]
 
 with ``w = 0`` (DARAC), ``w = q̇/Δt`` and ρ = ρ_r (DRRAC, eq. 26) or ``w = C q̇`` (Wampler–Leifer).
+A law is therefore its rate term w and whether ρ applies (RAC: ρ = 0): one row of :data:`LAWS`.
+This module is the law's NumPy reference; ``_law.h`` is its C implementation, with the same rows
+in the same order (checked when the kernel loads).
 When ρ² is exactly 0 (for example a schedule that has decayed to zero far from singularities)
 the first factor becomes the pseudo-inverse gain 1/σ_i with RAC's cutoff, and the second is 1 on
 the cut-off and null-space directions and 0 elsewhere: the ρ → 0⁺ limit, which is also eq. (24)
@@ -19,29 +22,71 @@ evaluated with the Moore–Penrose pseudo-inverse.
 
 from __future__ import annotations
 
-import math
 from collections.abc import Callable
 from typing import NamedTuple
 
 import numpy as np
-from scipy.linalg.lapack import dgesdd as _dgesdd
+
+try:  # NumPy's own gufuncs behind np.linalg.svd, without its per-call wrapper
+    from numpy.linalg._umath_linalg import svd as _sigma_gufunc
+    from numpy.linalg._umath_linalg import svd_f as _svd_gufunc
+except ImportError:  # pragma: no cover (another NumPy layout: the public function, same bits)
+    _svd_gufunc = _sigma_gufunc = None
 
 __all__ = [
+    "LAWS",
     "LAW_NAMES",
+    "Law",
     "LawResult",
+    "batch_svd",
     "combine",
     "damped_pinv",
     "darac_acceleration",
     "drrac_acceleration",
     "rac_acceleration",
     "singular_values",
+    "solve",
     "svd",
     "wampler_leifer_acceleration",
 ]
 
-LAW_NAMES: tuple[str, ...] = ("rac", "darac", "drrac", "wampler_leifer")
-
 Damping = float | Callable[[float], float]
+#: w(q̇, Δt, C) over N arms: q̇ (N, n) [rad/s] -> (N, n), or None for w = 0.
+Rate = Callable[[np.ndarray, float, "float | np.ndarray | None"], "np.ndarray | None"]
+
+
+def no_rate(qd: np.ndarray, dt: float, C: float | np.ndarray | None) -> None:
+    """w = 0 (RAC, DARAC eq. 12)."""
+    return
+
+
+def drrac_rate(qd: np.ndarray, dt: float, C: float | np.ndarray | None) -> np.ndarray:
+    """w = q̇/Δt (DRRAC, eqs. 24–26)."""
+    return qd * (1.0 / dt)
+
+
+def wampler_leifer_rate(qd: np.ndarray, dt: float, C: float | np.ndarray | None) -> np.ndarray:
+    """w = C q̇ (Wampler–Leifer, eq. 14), C scalar or (n, n) [1/s]."""
+    if isinstance(C, np.ndarray) and C.ndim == 2:
+        return np.matmul(C, qd[:, :, None])[:, :, 0]
+    return qd * C
+
+
+class Law(NamedTuple):
+    """A row of :data:`LAWS`: whether the damping ρ applies, and the rate term w."""
+
+    damped: bool
+    rate: Rate
+
+
+#: The laws, in the C kernel's enum order (``_law.h``'s ``LAW_TABLE``).
+LAWS: dict[str, Law] = {
+    "rac": Law(False, no_rate),
+    "darac": Law(True, no_rate),
+    "drrac": Law(True, drrac_rate),
+    "wampler_leifer": Law(True, wampler_leifer_rate),
+}
+LAW_NAMES: tuple[str, ...] = tuple(LAWS)
 
 _EPS = float(np.finfo(np.float64).eps)
 
@@ -63,30 +108,53 @@ class LawResult(NamedTuple):
     rho: float
 
 
-def svd(J: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
-    """Full SVD ``J = U diag(σ) Vᵀ``: ``(U (m, m), σ (min(m, n),) descending, Vᵀ (n, n))``.
+def batch_svd(J: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
+    """``np.linalg.svd`` of a stack J (N, m, n) (LAPACK's ``gesdd``, all vectors, one per arm),
+    with the arms that fail marked instead of failing the stack: returns U (N, m, m), σ (N, m)
+    descending, Vᵀ (N, n, n) and the failure mask (N,) (J not finite, or no convergence: NaN
+    there, NumPy's convention)."""
+    with np.errstate(invalid="ignore"):
+        if _svd_gufunc is not None:
+            U, sigma, Vt = _svd_gufunc(J, signature="d->ddd")
+        else:
+            U, sigma, Vt = _svd_each(J)
+    return U, sigma, Vt, ~np.isfinite(sigma[:, 0])
 
-    The same LAPACK routine and job as ``np.linalg.svd(J)`` (``gesdd``, all vectors), called
-    directly through SciPy's wrapper, which costs a third to a half of NumPy's call overhead on
-    the 2 × 2 to 6 × 6 Jacobians here (the output is the same to the last bit on this project's
-    machines; the tests check it to 1e-12).
+
+def _svd_each(J: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """``np.linalg.svd`` arm by arm, NaN for the arms where it fails."""
+    U = np.full((J.shape[0], J.shape[1], J.shape[1]), np.nan)
+    sigma = np.full(J.shape[:2], np.nan)
+    Vt = np.full((J.shape[0], J.shape[2], J.shape[2]), np.nan)
+    for i, Ji in enumerate(J):
+        try:
+            U[i], sigma[i], Vt[i] = np.linalg.svd(Ji)
+        except np.linalg.LinAlgError:
+            pass
+    return U, sigma, Vt
+
+
+def svd(J: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """Full SVD ``J = U diag(σ) Vᵀ``: ``(U (m, m), σ (min(m, n),) descending, Vᵀ (n, n))``, the
+    bits of ``np.linalg.svd(J)``.
 
     Raises:
         np.linalg.LinAlgError: non-finite J, or LAPACK did not converge (as NumPy).
     """
-    U, sigma, Vt, info = _dgesdd(J)
-    if info != 0 or not math.isfinite(sigma[0]):
+    U, sigma, Vt, failed = batch_svd(np.asarray(J, dtype=float)[None])
+    if failed[0]:
         raise np.linalg.LinAlgError("SVD did not converge")
-    # LAPACK's column-major U, Vᵀ as C-ordered arrays, as NumPy returns them: products with
-    # them then take the same BLAS kernels, and the laws' results the same last bits.
-    return np.ascontiguousarray(U), sigma, np.ascontiguousarray(Vt)
+    return U[0], sigma[0], Vt[0]
 
 
 def singular_values(J: np.ndarray) -> np.ndarray:
-    """Singular values of J, descending (``np.linalg.svd(J, compute_uv=False)``, through
-    LAPACK's ``gesdd`` directly like :func:`svd`)."""
-    _, sigma, _, info = _dgesdd(J, compute_uv=0)
-    if info != 0 or not math.isfinite(sigma[0]):
+    """Singular values of J, descending (``np.linalg.svd(J, compute_uv=False)``); J may be a
+    stack (..., m, n). Raises ``np.linalg.LinAlgError`` where J is not finite."""
+    J = np.asarray(J, dtype=float)
+    with np.errstate(invalid="ignore"):
+        sigma = (_sigma_gufunc(J, signature="d->d") if _sigma_gufunc is not None
+                 else np.linalg.svd(J, compute_uv=False))
+    if not np.isfinite(sigma).all():
         raise np.linalg.LinAlgError("SVD did not converge")
     return sigma
 
@@ -148,12 +216,17 @@ def combine(U: np.ndarray, sigma: np.ndarray, Vt: np.ndarray, a: np.ndarray, rho
     return np.matmul(c[:, None, :], Vt)[:, 0, :]
 
 
-def _solve(J: np.ndarray, a: np.ndarray, damping: Damping, w: np.ndarray | None) -> LawResult:
-    """One arm through :func:`combine`: one SVD, ρ from σ_min = σ[-1]."""
+def solve(law: str, J: np.ndarray, a: np.ndarray, qd: np.ndarray | None, damping: Damping,
+          dt: float = 1.0, C: float | np.ndarray | None = None) -> LawResult:
+    """One arm's q̈* under ``law`` (a key of :data:`LAWS`): one SVD, ρ from σ_min = σ[-1]
+    (0 if the law is not damped), the rate term from q̇ (n,), then :func:`combine`."""
+    row = LAWS[law]
     U, sigma, Vt = svd(J)
-    rho = float(damping(float(sigma[-1]))) if callable(damping) else float(damping)
-    qdd = combine(U[None], sigma[None], Vt[None], a[None], np.array([rho]),
-                  None if w is None else w[None])[0]
+    rho = 0.0 if not row.damped else (
+        float(damping(float(sigma[-1]))) if callable(damping) else float(damping))
+    w = None if qd is None else row.rate(np.asarray(qd, dtype=float)[None], dt, C)
+    qdd = combine(U[None], sigma[None], Vt[None], np.asarray(a, dtype=float)[None],
+                  np.array([rho]), w)[0]
     return LawResult(qdd, sigma, Vt, rho)
 
 
@@ -182,7 +255,7 @@ def rac_acceleration(J: np.ndarray, a: np.ndarray) -> LawResult:
     Args:
         J: (m, n) Jacobian. a: (m,) task acceleration a* (task units/s²).
     """
-    return _solve(J, a, 0.0, None)
+    return solve("rac", J, a, None, 0.0)
 
 
 def darac_acceleration(J: np.ndarray, a: np.ndarray, damping: Damping) -> LawResult:
@@ -192,7 +265,7 @@ def darac_acceleration(J: np.ndarray, a: np.ndarray, damping: Damping) -> LawRes
         J: (m, n) Jacobian. a: (m,) task acceleration a*.
         damping: ρ >= 0, or a schedule ``sigma_min -> rho`` evaluated at σ_min of J (eq. 28).
     """
-    return _solve(J, a, damping, None)
+    return solve("darac", J, a, None, damping)
 
 
 def drrac_acceleration(
@@ -211,7 +284,7 @@ def drrac_acceleration(
         damping: ρ_r >= 0, or a schedule evaluated at σ_min of J (MATH.md: ρ_r takes eq. 28's value).
         dt: control period Δt [s], > 0.
     """
-    return _solve(J, a, damping, qd * (1.0 / dt))
+    return solve("drrac", J, a, qd, damping, dt=dt)
 
 
 def wampler_leifer_acceleration(
@@ -226,5 +299,5 @@ def wampler_leifer_acceleration(
         damping: ρ >= 0, or a schedule evaluated at σ_min of J.
         C: scalar or (n, n) array [1/s]; the paper's C = K_D I + B.
     """
-    w = C @ qd if isinstance(C, np.ndarray) and C.ndim == 2 else qd * C
-    return _solve(J, a, damping, w)
+    return solve("wampler_leifer", J, a, qd, damping,
+                 C=np.asarray(C, dtype=float) if np.ndim(C) == 2 else C)

@@ -4,7 +4,7 @@
 frame, reachable set, start and goal sampling, IK), the task (:mod:`drrac_gym.tasks`) the action ↔
 target mapping and observation extras, the :class:`~drrac_gym.control.ArmController` the whole
 control side (a*, law, damping, held joints, computed torque), and the
-:class:`~drrac_gym.envs.tick_loop.TickLoop` an env step's control ticks and numerical failures.
+:class:`~drrac_gym.control.TickLoop` an env step's control ticks and numerical failures.
 What is left here is the observation, the reward, ``info``, reset options and rendering. The
 registered envs (``two_link.py``, ``puma560.py``, ``mjcf_arm.py``) pick a robot and a task and
 carry the docstring tables.
@@ -23,10 +23,18 @@ import numpy as np
 from gymnasium import spaces
 
 from drrac_gym import validation as check
-from drrac_gym.control import LAW_NAMES, SINGULAR_BAND, TORQUE_HOLDS, ArmController
+from drrac_gym.control import (
+    FAILURE_JOINT_SPEED,
+    LAW_NAMES,
+    SINGULAR_BAND,
+    TORQUE_HOLDS,
+    ArmController,
+    TickLoop,
+    TickRecords,
+    kernel,
+)
 from drrac_gym.control.rotations import quat_to_mat
 from drrac_gym.envs.batch_step import MUJOCO_WARNINGS, command, observe, outcome
-from drrac_gym.envs.tick_loop import FAILURE_JOINT_SPEED, TickLoop, TickRecords
 from drrac_gym.errors import InvalidArgumentError
 from drrac_gym.gl import require_display
 from drrac_gym.metrics import SETTLE_TOLERANCE as SUCCESS_TOLERANCE
@@ -136,6 +144,7 @@ class ArmEnv(gym.Env):
             torque_hold=torque_hold,
         )
         self.tick_loop = TickLoop(self.controller, self.ticks_per_step)
+        kernel.warn_if_missing()
         self._row = slice(0, 1)
         self.control_period = self.controller.control_period
         self.substeps = self.controller.substeps

@@ -16,23 +16,17 @@ which is current (measured after the step's last tick, or after a reset).
 from __future__ import annotations
 
 from collections.abc import Sequence
-from typing import TYPE_CHECKING, Any
+from typing import Any
 
 import mujoco
 import numpy as np
 
-from drrac_gym.control import BatchArmController, singular_values
+from drrac_gym.control import BatchArmController, TickRecords, singular_values
 from drrac_gym.control.command import row_dot
-from drrac_gym.envs.tick_loop import TickRecords
 
-try:  # NumPy's gufunc behind np.linalg.svd(compute_uv=False), without its per-call wrapper
-    from numpy.linalg._umath_linalg import svd as _singular_values
-except ImportError:  # pragma: no cover (another NumPy layout)
-    def _singular_values(jac: np.ndarray, signature: str) -> np.ndarray:
-        return np.linalg.svd(jac, compute_uv=False)
-
-if TYPE_CHECKING:
-    from drrac_gym.envs.arm_env import ArmEnv
+#: A sub-env: an :class:`~drrac_gym.envs.arm_env.ArmEnv` (which calls these functions; typed
+#: loosely here so that this module does not import it back).
+ArmEnv = Any
 
 __all__ = ["MUJOCO_WARNINGS", "command", "observe", "outcome"]
 
@@ -72,12 +66,7 @@ def observe(envs: Sequence[ArmEnv], ctl: BatchArmController, rows: slice | np.nd
     first = envs[0]
     task, p = first.task, first.position_dim
     x = ctl.task_space.state(ctl.xpos[rows], ctl.xquat[rows], ctl.base)
-    jac = (ctl._jac_task[rows] if ctl._jac_task is not None
-           else ctl.jj[rows][:, ctl._task_rows][:, :, ctl.driven])
-    with np.errstate(invalid="ignore"):  # one LAPACK gesdd per arm, in one call
-        sigma = _singular_values(jac, signature="d->d")
-    if not np.isfinite(sigma).all():
-        sigma = np.array([singular_values(j) for j in jac])
+    sigma = singular_values(ctl.task_jacobian(rows))  # one LAPACK gesdd per arm, in one call
     sigma_min = sigma[:, -1]
     qpos, qvel = ctl.qpos[rows], ctl.qvel[rows]
     goals = _stack([env.goal for env in envs]).copy()

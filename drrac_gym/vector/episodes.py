@@ -14,13 +14,13 @@ from typing import Any
 
 import numpy as np
 
-from drrac_gym.envs.tick_loop import TickRecords
+from drrac_gym.control.tick_loop import TickRecords
 from drrac_gym.metrics import concatenate_ticks
 from drrac_gym.wrappers import EpisodeRecorder
 
 __all__ = ["TRACE_FIELDS", "EpisodeTraces"]
 
-#: The :class:`~drrac_gym.envs.tick_loop.TickRecords` fields a trace keeps.
+#: The :class:`~drrac_gym.control.tick_loop.TickRecords` fields a trace keeps.
 TRACE_FIELDS = ("time", "ee", "ee_quat", "qpos", "qvel", "sigma", "singular_speed", "v_min",
                 "torque", "valid")
 

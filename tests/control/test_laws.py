@@ -150,17 +150,17 @@ def test_result_carries_the_svd_and_schedule_value():
 def test_one_svd_and_one_schedule_call(monkeypatch):
     J, _, a, qd = case("near_rho")
     calls = {"svd": 0, "schedule": []}
-    gesdd = laws._dgesdd
+    batch_svd = laws.batch_svd
 
     def counting_svd(*args, **kwargs):
         calls["svd"] += 1
-        return gesdd(*args, **kwargs)
+        return batch_svd(*args, **kwargs)
 
     def schedule(sigma_min):
         calls["schedule"].append(sigma_min)
         return RHO
 
-    monkeypatch.setattr(laws, "_dgesdd", counting_svd)
+    monkeypatch.setattr(laws, "batch_svd", counting_svd)
     res = drrac_acceleration(J, a, qd, schedule, DT)
     assert calls["svd"] == 1
     assert calls["schedule"] == [res.sigma[-1]]

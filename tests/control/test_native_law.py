@@ -1,5 +1,5 @@
 """The compiled step (``_tick.c`` with ``_law.h``: the law in C, a Jacobi SVD) against the law in
-NumPy/LAPACK (``native_law=False``), on every env and controller.
+NumPy/LAPACK (``compiled=False``), on every env and controller: the law's two implementations.
 
 The two compute the same equations in a different order (and a different SVD algorithm), so they
 agree to round-off, not to the bit: per tick about 1e-15 relative, grown by the closed loop over a
@@ -13,8 +13,9 @@ import pytest
 
 import drrac_gym  # noqa: F401
 from drrac_gym.control.kernel import RUN
+from drrac_gym.control.spec import CSpec
 from drrac_gym.envs.arm_env import CONTROLLERS
-from drrac_gym.envs.tick_loop import TickLoop
+from drrac_gym.control.tick_loop import TickLoop
 
 pytestmark = pytest.mark.skipif(RUN is None, reason="the compiled step was not built")
 
@@ -25,8 +26,8 @@ ENV_IDS = ["drrac_gym/TwoLink-v0", "drrac_gym/TwoLink-v1", "drrac_gym/Puma560Pos
 def _pair(env_id, **kwargs):
     compiled, numpy_law = (gym.make(env_id, **kwargs).unwrapped for _ in range(2))
     numpy_law.tick_loop = TickLoop(numpy_law.controller, numpy_law.ticks_per_step,
-                                   native_law=False)
-    assert compiled.tick_loop.compiled_law and not numpy_law.tick_loop.compiled_law
+                                   compiled=False)
+    assert compiled.tick_loop.compiled and not numpy_law.tick_loop.compiled
     return compiled, numpy_law
 
 
@@ -77,19 +78,51 @@ def test_compiled_step_agrees_with_speed_limit_constant_damping_and_held_torque(
 
 def test_a_damping_schedule_of_its_own_runs_the_numpy_law():
     env = gym.make("drrac_gym/TwoLink-v0", damping=lambda sigma: 0.01 * (sigma < 0.05)).unwrapped
-    assert not env.tick_loop.compiled_law
+    assert not env.tick_loop.compiled
     env.reset(seed=0)
     assert np.all(np.isfinite(env.step(env.action_space.sample())[0]))
 
 
-def test_run_rejects_settings_of_the_wrong_size():
+def _run_arguments(env, spec):
+    ctl = env.controller
+    T, n = env.ticks_per_step, env.n_joints
+    records = [np.zeros(T), np.zeros((T, len(env.target))), np.zeros((T, env.model.nq)),
+               np.zeros((T, n)), np.zeros((T, ctl.task_space.dim)),
+               np.zeros((T, ctl.driven.size, ctl.driven.size)), np.zeros((T, n)), np.zeros(T),
+               np.zeros((T, n)), np.zeros((T, n), dtype=bool), np.zeros(T, dtype=bool),
+               np.zeros(1, dtype=bool)]
+    return [spec, *ctl.addresses, np.ones(1, dtype=bool), env.target[None], ctl.q_hold, ctl.jj,
+            ctl.xpos, ctl.xquat, ctl.time, ctl.qpos, ctl.qvel, ctl.limit, ctl.unstable, *records, 1]
+
+
+@pytest.mark.parametrize("field, value", [("law", 7), ("damping", -1), ("m", 0), ("nv", 5),
+                                          ("ticks", 0), ("driven", 9)])
+def test_run_rejects_a_spec_that_does_not_fit(field, value):
     env = gym.make("drrac_gym/TwoLink-v0").unwrapped
-    run, icfg, dcfg = env.controller.native_settings(env.ticks_per_step, 1e3)
-    loop, ctl = env.tick_loop, env.controller
-    with pytest.raises(ValueError, match="settings of the wrong size"):
-        run(icfg[:-1], dcfg, *ctl._addresses, np.ones(1, dtype=bool), env.target[None], ctl.q_hold,
-            ctl.jj, ctl.xpos, ctl.xquat, ctl.time, ctl.qpos, ctl.qvel, ctl.limit, ctl.unstable,
-            *np.zeros((12, 1)), 1)
-    with pytest.raises(TypeError, match="28 arguments"):
-        run(icfg, dcfg)
-    assert loop.compiled_law
+    env.reset(seed=0)
+    spec = CSpec.from_buffer_copy(env.controller.compiled_spec(env.ticks_per_step, 1e3))
+    if field == "driven":
+        spec.driven[0] = value
+    else:
+        setattr(spec, field, value)
+    with pytest.raises(ValueError, match="spec does not fit"):
+        RUN(*_run_arguments(env, bytes(spec)))
+
+
+def test_run_rejects_a_spec_of_another_size_and_wrong_buffers():
+    env = gym.make("drrac_gym/TwoLink-v0").unwrapped
+    env.reset(seed=0)
+    spec = env.controller.compiled_spec(env.ticks_per_step, 1e3)
+    args = _run_arguments(env, spec)
+    with pytest.raises(ValueError, match="bad spec size"):
+        RUN(*_run_arguments(env, spec[:-8]))
+    with pytest.raises(TypeError, match="27 arguments"):
+        RUN(*args[:-1])
+    bad = list(args)
+    bad[4] = env.target[None].astype(np.float32)
+    with pytest.raises(ValueError, match="targets must hold 2 contiguous items of 8 bytes"):
+        RUN(*bad)
+    time = env.data.time
+    RUN(*args)
+    assert env.data.time == pytest.approx(time + env.dt)
+    assert env.tick_loop.compiled

@@ -137,7 +137,7 @@ def _same_vector_info(single, batched, k, where):
 #: memory addresses of the env's own model and data (the compiled physics loop's arguments), and
 #: the MJCF robot's kinematics scratch model and data (overwritten by every FK it computes) and
 #: its sampled workspace's search tree (an index of the samples, which are compared).
-SCRATCH = {"_saved", "_addresses", "_torque", "_scratch", "_tree"}
+SCRATCH = {"_saved", "addresses", "_torque", "_scratch", "_tree"}
 
 
 def snapshot(env):

@@ -9,7 +9,7 @@ import pytest
 from gymnasium.vector import AutoresetMode
 
 import drrac_gym
-from drrac_gym.control.kernel import TICK
+from drrac_gym.control.kernel import REASON, RUN
 from drrac_gym.metrics import METRIC_NAMES
 from drrac_gym.vector import ArmVectorEnv
 from drrac_gym.wrappers import EpisodeMetrics
@@ -150,7 +150,7 @@ def test_ticks_are_opt_in_and_metrics_come_at_the_episode_end():
     quiet.close()
 
 
-@pytest.mark.skipif(TICK is None, reason="the C tick kernel was not built")
+@pytest.mark.skipif(RUN is None, reason=f"no compiled step: {REASON}")
 @pytest.mark.parametrize("env_id", ["drrac_gym/TwoLink-v0", "drrac_gym/Puma560Pose-v1"])
 def test_one_thread_and_two_give_the_same_bits(env_id):
     runs = []
@@ -172,7 +172,7 @@ def _rollout(env_id, num_threads, steps=8):
     return out
 
 
-@pytest.mark.skipif(TICK is None, reason="the C tick kernel was not built")
+@pytest.mark.skipif(RUN is None, reason=f"no compiled step: {REASON}")
 def test_envs_stepped_at_once_from_two_python_threads_give_their_own_bits():
     """The kernel's thread pool serves one call at a time; a call that finds it busy runs on
     threads of its own: each env still gets the bits it gets alone."""
@@ -194,7 +194,7 @@ def _forked_rollout(env_id, queue):
     queue.put(pickle.dumps(_rollout(env_id, 2)))
 
 
-@pytest.mark.skipif(TICK is None, reason="the C tick kernel was not built")
+@pytest.mark.skipif(RUN is None, reason=f"no compiled step: {REASON}")
 def test_a_forked_child_steps_with_two_threads_after_its_parent_did():
     """The parent's pool workers do not exist in a forked child (SubprocVecEnv's default start
     method): the child starts its own pool, and gets the parent's bits."""

@@ -5,7 +5,7 @@ import gymnasium as gym
 import numpy as np
 import pytest
 
-from drrac_gym.envs.tick_loop import TickRecords
+from drrac_gym.control.tick_loop import TickRecords
 from drrac_gym.vector.episodes import EpisodeTraces
 from drrac_gym.wrappers import EpisodeRecorder
 

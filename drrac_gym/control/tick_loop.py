@@ -3,10 +3,12 @@
 Each tick the :class:`~drrac_gym.control.BatchArmController` commands q̈* for every arm from its
 measurement buffer (one batched law); the loop checks, per arm, that the tick would not end above
 :data:`FAILURE_JOINT_SPEED` (exactly so under the ideal computed torque), records the state, and
-integrates the tick's physics steps of the arms still running (in the compiled kernel of
-:mod:`drrac_gym.control.kernel` when it is built, else in Python: the same MuJoCo calls in the same
-order, the same bits). A failed arm (SVD failure, speed, or one of MuJoCo's instability warnings)
-stops there and is restored to the state saved at the step's start; the other arms go on.
+integrates the tick's physics steps of the arms still running. It runs one of the law's two
+implementations: the compiled step of :mod:`drrac_gym.control.kernel` (law, physics and
+measurement in C, one call per env step) where it is built and can run the controller's spec,
+else the NumPy reference law with Python physics (the same MuJoCo calls in the same order). A
+failed arm (SVD failure, speed, or one of MuJoCo's instability warnings) stops there and is
+restored to the state saved at the step's start; the other arms go on.
 
 A single env is a batch of one: an arm gets the same bits alone or among others.
 
@@ -21,8 +23,9 @@ from typing import NamedTuple
 import mujoco
 import numpy as np
 
-from drrac_gym.control import BatchArmController, torque_limits
-from drrac_gym.control.command import row_dot
+from . import kernel
+from .arm_batch import BatchArmController, torque_limits
+from .command import row_dot
 
 __all__ = ["FAILURE_JOINT_SPEED", "TickLoop", "TickRecords"]
 
@@ -77,11 +80,12 @@ class TickRecords(NamedTuple):
 
 class TickLoop:
     """Runs ``ticks_per_step`` control ticks of ``controller``'s N arms: in one compiled call,
-    law included, where :meth:`BatchArmController.native_settings` allows it and ``native_law``
-    is True, else with the law in NumPy (the reference)."""
+    law included, where the kernel is built, ``compiled`` is True and
+    :meth:`BatchArmController.compiled_spec` allows it; else with the NumPy reference law and
+    Python physics."""
 
     def __init__(self, controller: BatchArmController, ticks_per_step: int,
-                 native_law: bool = True) -> None:
+                 compiled: bool = True) -> None:
         self.controller = controller
         self.ticks_per_step = ticks_per_step
         for m in {id(m): m for m in controller.models}.values():
@@ -92,13 +96,13 @@ class TickLoop:
         self._state_spec = int(mujoco.mjtState.mjSTATE_INTEGRATION)
         self._saved = np.empty((controller.n_arms, mujoco.mj_stateSize(model, self._state_spec)))
         self.torque_limits = torque_limits(model)
-        self._native = (controller.native_settings(ticks_per_step, FAILURE_JOINT_SPEED)
-                        if native_law else None)
+        self._spec = (controller.compiled_spec(ticks_per_step, FAILURE_JOINT_SPEED)
+                      if compiled and kernel.RUN is not None else None)
 
     @property
-    def compiled_law(self) -> bool:
+    def compiled(self) -> bool:
         """Whether a step's ticks run in one compiled call, law included."""
-        return self._native is not None
+        return self._spec is not None
 
     def run(self, targets: np.ndarray, arms: np.ndarray | None = None
             ) -> tuple[TickRecords, np.ndarray]:
@@ -118,12 +122,12 @@ class TickLoop:
         torque, limit = np.zeros((N, T, nv)), np.zeros((N, T, nv), dtype=bool)
         valid = np.zeros((N, T), dtype=bool)
         failed = np.zeros(N, dtype=bool)
-        if self._native is not None:
-            run, icfg, dcfg = self._native
-            run(icfg, dcfg, *ctl._addresses, running, np.ascontiguousarray(targets, dtype=float),
-                ctl.q_hold, ctl.jj, ctl.xpos, ctl.xquat, ctl.time, ctl.qpos, ctl.qvel, ctl.limit,
-                ctl.unstable, time, x, qpos, qvel, sigma, vt, qacc, rho, torque, limit, valid,
-                failed, ctl.num_threads)
+        if self._spec is not None:
+            kernel.RUN(self._spec, *ctl.addresses, running,
+                       np.ascontiguousarray(targets, dtype=float),
+                       ctl.q_hold, ctl.jj, ctl.xpos, ctl.xquat, ctl.time, ctl.qpos, ctl.qvel,
+                       ctl.limit, ctl.unstable, time, x, qpos, qvel, sigma, vt, qacc, rho,
+                       torque, limit, valid, failed, ctl.num_threads)
         else:
             self._python_ticks(running, targets, failed, time, x, qpos, qvel, sigma, vt, qacc,
                                rho, torque, limit, valid)
@@ -138,7 +142,8 @@ class TickLoop:
 
     def _python_ticks(self, running, targets, failed, time, x, qpos, qvel, sigma, vt, qacc, rho,
                       torque, limit, valid) -> None:
-        """The ticks with the law in NumPy (the compiled ``run``'s reference), into the records."""
+        """The ticks with the NumPy law and Python physics (the compiled ``run``'s reference),
+        into the records."""
         ctl, dt = self.controller, self.controller.control_period
         ctl.gather()
         bad0 = ctl.unstable.copy()

@@ -23,9 +23,8 @@ from drrac_gym.control import (
     task_acceleration,
     wampler_leifer_acceleration,
 )
-from drrac_gym.control.kernel import TICK
+from drrac_gym.control.kernel import REASON, RUN
 from drrac_gym.envs.arm_env import CONTROLLERS
-from drrac_gym.envs.tick_loop import TickLoop
 from drrac_gym.robots.two_link import TwoLinkRobot
 
 ENV_IDS = list(drrac_gym.ENV_SPECS)
@@ -116,15 +115,9 @@ def test_command_agrees_with_the_plain_computation(env_id, controller):
     env.close()
 
 
-#: The controller's Python physics loop, and the batch physics (the compiled kernel when built).
-LOOPS = ["python", pytest.param("kernel", marks=pytest.mark.skipif(
-    TICK is None, reason="the C physics loop was not built"))]
-
-
-@pytest.mark.parametrize("loop", LOOPS)
 @pytest.mark.parametrize("torque_hold", ["physics", "control"])
 @pytest.mark.parametrize("env_id", ENV_IDS)
-def test_physics_agrees_with_the_plain_computed_torque_loop(env_id, torque_hold, loop):
+def test_physics_agrees_with_the_plain_computed_torque_loop(env_id, torque_hold):
     env = gym.make(env_id, torque_hold=torque_hold).unwrapped
     env.reset(seed=0)
     rng = np.random.default_rng(5)
@@ -142,10 +135,7 @@ def test_physics_agrees_with_the_plain_computed_torque_loop(env_id, torque_hold,
                 first = d.ctrl.copy() if first is None else first
             mujoco.mj_step2(m, d)
             mujoco.mj_step1(m, d)
-        if loop == "python":
-            torque = env.controller.integrate(qdd)
-        else:
-            torque = env.controller.physics(qdd[None], np.ones(1, dtype=bool))[0]
+        torque = env.controller.integrate(qdd)
         np.testing.assert_allclose(torque, first, rtol=0, atol=1e-10 * np.abs(first).max())
         np.testing.assert_allclose(env.data.qpos, d.qpos, rtol=0, atol=1e-12)
         np.testing.assert_allclose(env.data.qvel, d.qvel, rtol=0, atol=1e-10)
@@ -153,27 +143,35 @@ def test_physics_agrees_with_the_plain_computed_torque_loop(env_id, torque_hold,
     env.close()
 
 
-@pytest.mark.skipif(TICK is None, reason="the C physics loop was not built")
+@pytest.mark.skipif(RUN is None, reason=f"no compiled step: {REASON}")
 @pytest.mark.parametrize("torque_hold", ["physics", "control"])
 @pytest.mark.parametrize("env_id", ENV_IDS)
-def test_compiled_physics_loop_is_the_python_loop_bit_for_bit(env_id, torque_hold):
-    compiled, python = (gym.make(env_id, torque_hold=torque_hold).unwrapped for _ in range(2))
-    compiled.tick_loop = TickLoop(compiled.controller, compiled.ticks_per_step, native_law=False)
-    ctl = python.controller
-    python.controller = ArmController(python.model, python.data, ctl.site, python_physics=True,
-                                      **ctl.settings)
-    python.tick_loop = TickLoop(python.controller, python.ticks_per_step)
-    actions = np.random.default_rng(4).uniform(-1.0, 1.0, (30, *compiled.action_space.shape))
-    for env in (compiled, python):
-        env.reset(seed=6)
-    for action in actions:
-        out_c, out_p = compiled.step(action), python.step(action)
-        for key in ("qpos", "qvel", "torque", "qacc"):
-            np.testing.assert_array_equal(out_c[4]["ticks"][key], out_p[4]["ticks"][key])
-        np.testing.assert_array_equal(compiled.data.qacc, python.data.qacc)
-        assert out_c[3] == out_p[3]
-    compiled.close()
-    python.close()
+def test_compiled_physics_is_the_python_physics_bit_for_bit(env_id, torque_hold):
+    """Each tick of a compiled step, replayed in Python from the same MjData with the q̈* the
+    compiled law chose: the same torque and, at the next tick, the same state to the last bit
+    (the same MuJoCo calls in the same order)."""
+    env = gym.make(env_id, torque_hold=torque_hold).unwrapped
+    assert env.tick_loop.compiled
+    env.reset(seed=6)
+    rng = np.random.default_rng(4)
+    replay = mujoco.MjData(env.model)
+    python = ArmController(env.model, replay, env.controller.site, **env.controller.settings)
+    for _ in range(10):
+        start = copy.copy(env.data)
+        ticks = env.step(rng.uniform(-1.0, 1.0, env.action_space.shape))[4]["ticks"]
+        if not ticks["valid"].all():
+            break
+        mujoco.mj_copyData(replay, env.model, start)
+        for k in range(env.ticks_per_step):
+            np.testing.assert_array_equal(replay.qpos, ticks["qpos"][k])
+            np.testing.assert_array_equal(replay.qvel, ticks["qvel"][k])
+            torque = python.integrate(ticks["qacc"][k])
+            limits = env.tick_loop.torque_limits
+            applied = torque if limits is None else np.clip(torque, -limits, limits)
+            np.testing.assert_array_equal(applied, ticks["torque"][k])
+        np.testing.assert_array_equal(replay.qpos, env.data.qpos)
+        np.testing.assert_array_equal(replay.qvel, env.data.qvel)
+    env.close()
 
 
 @pytest.mark.parametrize("env_id", ENV_IDS)
