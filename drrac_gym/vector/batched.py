@@ -37,9 +37,9 @@ from gymnasium.vector.utils import batch_space, concatenate, create_empty_array
 from drrac_gym import validation as check
 from drrac_gym.control import ArmController, BatchArmController, available_cores
 from drrac_gym.control.arm_batch import index_of
+from drrac_gym.control.tick_loop import TickLoop
 from drrac_gym.envs.arm_env import ArmEnv
 from drrac_gym.envs.batch_step import command, outcome
-from drrac_gym.control.tick_loop import TickLoop
 from drrac_gym.errors import InvalidArgumentError
 from drrac_gym.vector.episodes import EpisodeTraces
 from drrac_gym.vector.infos import stack_infos

@@ -28,8 +28,8 @@ def test_pure_python_switch_selects_the_python_path_and_says_so_without_warning(
             "print(kernel.RUN is None, env.tick_loop.compiled); print(kernel.status())")
     out = _in_subprocess(code, DRRAC_GYM_PURE_PYTHON="1").stdout.splitlines()
     assert out == ["True False",
-                   "Python (the NumPy reference law and Python physics): "
-                   "DRRAC_GYM_PURE_PYTHON=1 is set"]
+                   ("Python (the NumPy reference law and Python physics): "
+                    "DRRAC_GYM_PURE_PYTHON=1 is set")]
 
 
 def test_a_missing_kernel_is_reported_by_a_warning_when_an_env_is_made():

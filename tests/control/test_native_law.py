@@ -14,8 +14,8 @@ import pytest
 import drrac_gym  # noqa: F401
 from drrac_gym.control.kernel import RUN
 from drrac_gym.control.spec import CSpec
-from drrac_gym.envs.arm_env import CONTROLLERS
 from drrac_gym.control.tick_loop import TickLoop
+from drrac_gym.envs.arm_env import CONTROLLERS
 
 pytestmark = pytest.mark.skipif(RUN is None, reason="the compiled step was not built")
 
