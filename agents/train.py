@@ -40,21 +40,40 @@ from __future__ import annotations
 
 import argparse
 import csv
+import inspect
 import json
 import os
 import shutil
 import subprocess
 import sys
 import time
-from collections.abc import Sequence
+import types
+import typing
+from collections.abc import Callable, Sequence
+from importlib.metadata import PackageNotFoundError, version
 from typing import Any
 
+import gymnasium as gym
 import numpy as np
 from drrac_gym.agents import HYPERPARAMS_DIR
 from drrac_gym.agents.arguments import TRAINABLE_ALGOS, add_arguments
 from drrac_gym.agents.demonstrations import make_demonstration_start
 
-from drrac_gym.errors import InvalidArgumentError, MissingExtraError
+import drrac_gym
+from drrac_gym import validation as check
+from drrac_gym.baselines import BASELINES
+from drrac_gym.errors import DrracGymError, InvalidArgumentError, MissingExtraError
+from drrac_gym.evaluation import (
+    EvalConfig,
+    EvaluationError,
+    NormalizedPolicy,
+    evaluate,
+    parse_env_kwargs,
+    run_episode,
+    summarize,
+)
+from drrac_gym.vector import SB3VecEnv
+from drrac_gym.wrappers import EpisodeMetrics
 
 #: rl-zoo3 keys this trainer understands besides the algorithm's own keyword arguments.
 ZOO_KEYS = ("n_timesteps", "policy", "n_envs", "normalize", "noise_type", "noise_std")
@@ -77,7 +96,7 @@ def _expression(key: str, value: Any) -> Any:
     only ``dict`` and ``torch.nn`` (as ``nn``) in scope."""
     if not isinstance(value, str):
         return value
-    import torch
+    import torch  # the 'train' extra
 
     try:
         return eval(value, {"__builtins__": {}}, {"dict": dict, "nn": torch.nn})
@@ -96,7 +115,7 @@ def load_hyperparams(algo: str, env_id: str, conf_file: str | None = None,
                      overrides: dict[str, Any] | None = None) -> dict[str, Any]:
     """The yml entry of ``env_id`` for ``algo`` (``agents/hyperparams/<algo>.yml`` unless
     ``conf_file``), with ``overrides`` applied; values as written (strings not evaluated)."""
-    import yaml
+    import yaml  # the 'train' extra
 
     path = conf_file or os.path.join(HYPERPARAMS_DIR, f"{algo}.yml")
     try:
@@ -104,6 +123,11 @@ def load_hyperparams(algo: str, env_id: str, conf_file: str | None = None,
             table = yaml.safe_load(f) or {}
     except OSError as err:
         raise TrainingError(f"--conf-file: cannot read {path!r} ({err.strerror})") from None
+    except (yaml.YAMLError, UnicodeDecodeError):
+        table = None
+    if not isinstance(table, dict) or not all(isinstance(v, dict) for v in table.values()):
+        raise TrainingError(f"--conf-file: {path!r} is no rl-zoo3 hyperparameter file (a YAML "
+                            "mapping from env id to hyperparameters)")
     if env_id not in table:
         raise TrainingError(
             f"no {algo} hyperparameters for {env_id!r} in {path}; it has: {', '.join(table)}"
@@ -118,7 +142,7 @@ def load_hyperparams(algo: str, env_id: str, conf_file: str | None = None,
 
 def algorithm_kwargs(algo: str, params: dict[str, Any], action_dim: int) -> dict[str, Any]:
     """The algorithm's constructor keyword arguments from the yml entry (rl-zoo3 semantics)."""
-    import stable_baselines3 as sb3
+    import stable_baselines3 as sb3  # the 'train' extra
     from stable_baselines3.common.noise import NormalActionNoise, OrnsteinUhlenbeckActionNoise
 
     kwargs = {k: v for k, v in params.items() if k not in ZOO_KEYS}
@@ -167,11 +191,7 @@ def make_eval_callback(env_id: str, env_kwargs: dict[str, Any], out_dir: str, ev
     (reset seeds ``seed + i``) under :class:`~drrac_gym.wrappers.EpisodeMetrics`, logs the mean
     return and metrics under ``eval/``, appends them to ``evaluations.csv`` and keeps
     ``best_model.zip``."""
-    import gymnasium as gym
-    from stable_baselines3.common.callbacks import BaseCallback
-
-    from drrac_gym.evaluation import NormalizedPolicy, run_episode
-    from drrac_gym.wrappers import EpisodeMetrics
+    from stable_baselines3.common.callbacks import BaseCallback  # the 'train' extra
 
     class MetricsEvalCallback(BaseCallback):
         def _init_callback(self) -> None:
@@ -222,7 +242,7 @@ def make_eval_callback(env_id: str, env_kwargs: dict[str, Any], out_dir: str, ev
 def make_wall_time_stop(minutes: float):
     """An SB3 callback that ends training after ``minutes`` of wall time (the manifest then
     records the timesteps reached; retrain with ``--timesteps`` that number)."""
-    from stable_baselines3.common.callbacks import BaseCallback
+    from stable_baselines3.common.callbacks import BaseCallback  # the 'train' extra
 
     class StopOnWallTime(BaseCallback):
         def _on_training_start(self) -> None:
@@ -252,8 +272,6 @@ def _git_commit() -> dict[str, Any]:
 
 
 def _versions() -> dict[str, str]:
-    from importlib.metadata import PackageNotFoundError, version
-
     out = {}
     for name in ("drrac-gym", "stable-baselines3", "torch", "gymnasium", "mujoco", "numpy"):
         try:
@@ -267,8 +285,6 @@ def final_evaluation(model_path: str, env_id: str, controller: str, env_kwargs: 
                      algo: str, episodes: int, seed: int) -> dict[str, Any]:
     """The ``drrac-gym evaluate`` statistics (n, mean, 95 % interval per metric) of the saved
     model over ``episodes`` paired episodes from reset seed ``seed``."""
-    from drrac_gym.evaluation import EvalConfig, evaluate, summarize
-
     config = EvalConfig(env_id=env_id, controllers=(controller,), policies=(model_path,),
                         episodes=episodes, seed=seed, env_kwargs=env_kwargs, algo=algo)
     stats = summarize(evaluate(config))
@@ -279,16 +295,78 @@ def final_evaluation(model_path: str, env_id: str, controller: str, env_kwargs: 
 # ----------------------------------------------------------------------------- training
 
 
+def _accepts(annotation: Any, value: Any) -> bool:
+    """Whether ``value`` can be of the type ``annotation`` (a parameter's annotation): plain
+    classes by ``isinstance`` (an int for a float, never a bool for a number), generics by their
+    origin, callables by ``callable``; anything else is taken on trust."""
+    if annotation is inspect.Parameter.empty or annotation is Any:
+        return True
+    origin = typing.get_origin(annotation)
+    if origin in (typing.Union, types.UnionType):
+        return any(_accepts(member, value) for member in typing.get_args(annotation))
+    if origin is not None:
+        return callable(value) if origin is Callable else isinstance(value, origin)
+    if annotation is type(None):
+        return value is None
+    if annotation in (int, float) and isinstance(value, bool):
+        return False
+    if annotation is float:
+        return isinstance(value, (int, float))
+    if isinstance(annotation, type) and annotation.__module__ == "builtins":
+        return isinstance(value, annotation)
+    return True
+
+
+def check_hyperparams(algo: str, params: dict[str, Any], overrides: dict[str, Any]) -> None:
+    """:class:`TrainingError` for a key of ``params`` that is neither a keyword argument of the
+    algorithm's class nor an rl-zoo3 key this trainer reads (with the closest name), and for a
+    value of ``overrides`` (``--hyperparams``) of a type the algorithm's signature refuses."""
+    import stable_baselines3 as sb3  # the 'train' extra
+
+    cls = getattr(sb3, algo.upper())
+    signature = inspect.signature(cls.__init__).parameters
+    allowed = [k for k in check.keyword_arguments(cls) if k not in ("self", "policy", "env")]
+    allowed += [k for k in ZOO_KEYS if k not in allowed] + ["replay_buffer_class"]
+    unknown = [key for key in params if key not in allowed]
+    if unknown:
+        raise TrainingError(
+            f"--hyperparams: unknown {algo} hyperparameter(s) "
+            f"{check.unknown_names(unknown, allowed)}; allowed: {', '.join(sorted(allowed))}"
+        )
+    for key, value in overrides.items():
+        if key in EXPRESSION_KEYS or key not in signature or (
+                key == "learning_rate" and isinstance(value, str)):
+            continue
+        annotation = signature[key].annotation
+        if not _accepts(annotation, value):
+            shown = getattr(annotation, "__name__", None) or str(annotation).replace("typing.", "")
+            raise TrainingError(
+                f"--hyperparams {key}={value!r}: {cls.__name__} takes {key} of type {shown}"
+            )
+
+
+def _check_can_learn(algo: str, params: dict[str, Any], timesteps: int) -> None:
+    """A warning on stderr when an off-policy run ends before its first gradient step."""
+    import stable_baselines3 as sb3  # the 'train' extra
+
+    if algo == "ppo":
+        return
+    default = inspect.signature(getattr(sb3, algo.upper()).__init__).parameters["learning_starts"]
+    starts = params.get("learning_starts", default.default)
+    if isinstance(starts, int) and timesteps <= starts:
+        print(f"drrac-gym train: warning: --timesteps {timesteps} <= learning_starts {starts}: "
+              "this run takes no gradient step (raise --timesteps, or lower it with "
+              "--hyperparams learning_starts=...)", file=sys.stderr)
+
+
 def train(args: argparse.Namespace) -> dict[str, Any]:
-    """Train as the parsed arguments say; returns the manifest (also written to the out dir)."""
-    import gymnasium as gym
-    import stable_baselines3 as sb3
+    """Train as the parsed arguments say; returns the manifest (also written to the out dir).
+    Every argument and hyperparameter is checked, and the model built, before anything is
+    written."""
+    import stable_baselines3 as sb3  # the 'train' extra
     import torch
     from stable_baselines3.common.callbacks import CallbackList, CheckpointCallback
     from stable_baselines3.common.vec_env import VecNormalize
-
-    import drrac_gym
-    from drrac_gym.evaluation import parse_env_kwargs
 
     algo = args.algo.lower()
     if algo not in TRAINABLE_ALGOS:
@@ -305,19 +383,25 @@ def train(args: argparse.Namespace) -> dict[str, Any]:
         gym.make(args.env, **env_kwargs).close()
     except (TypeError, ValueError) as err:
         raise TrainingError(f"--env-kwargs: {' '.join(str(err).split())}") from None
-    overrides = parse_env_kwargs(args.hyperparams or [])
+    overrides = parse_json_or_pairs("--hyperparams", args.hyperparams)
     params = load_hyperparams(algo, args.env, args.conf_file, overrides)
-    timesteps = int(float(args.timesteps if args.timesteps is not None else params["n_timesteps"]))
-    n_envs = int(args.n_envs if args.n_envs is not None else params.get("n_envs", 1))
+    check_hyperparams(algo, params, overrides)
+    timesteps = check.positive_int("--timesteps", int(float(
+        args.timesteps if args.timesteps is not None else params["n_timesteps"])))
+    n_envs = check.positive_int("--n-envs", int(
+        args.n_envs if args.n_envs is not None else params.get("n_envs", 1)))
+    eval_freq = check.frequency("--eval-freq", args.eval_freq)
+    if args.keep == "best" and eval_freq == 0:
+        raise TrainingError("--keep best needs evaluations: give --eval-freq > 0")
     if args.demo is not None:
         _check_demo_args(args, algo, n_envs)
     vec_threads = getattr(args, "vec_threads", None)
-    if vec_threads is not None and not (isinstance(vec_threads, int) and vec_threads >= 1):
-        raise TrainingError(f"--vec-threads must be an integer >= 1, got {vec_threads!r}")
+    if vec_threads is not None:
+        check.positive_int("--vec-threads", vec_threads)
+    _check_can_learn(algo, params, timesteps)
 
     git = _git_commit()  # at the start: the code this run executes
-    torch.set_num_threads(args.threads)
-    os.makedirs(args.out, exist_ok=True)
+    torch.set_num_threads(check.positive_int("--threads", args.threads))
     vec_env = _training_envs(args.env, env_kwargs, n_envs, args.seed, vec_threads)
     normalize = _expression("normalize", params.get("normalize", False))
     if normalize:
@@ -326,12 +410,21 @@ def train(args: argparse.Namespace) -> dict[str, Any]:
     action_dim = int(np.prod(vec_env.action_space.shape))
     kwargs = algorithm_kwargs(algo, params, action_dim)
     tb_dir = os.path.join(args.out, "tb") if _has_tensorboard() else None
-    model = getattr(sb3, algo.upper())(params.get("policy", "MlpPolicy"), vec_env, seed=args.seed,
-                                       device="cpu", verbose=args.verbose,
-                                       tensorboard_log=tb_dir, **kwargs)
-    evaluation = make_eval_callback(args.env, env_kwargs, args.out, args.eval_freq,
-                                    args.eval_episodes, args.eval_seed)
-    callbacks = [evaluation]
+    try:
+        model = getattr(sb3, algo.upper())(params.get("policy", "MlpPolicy"), vec_env,
+                                           seed=args.seed, device="cpu", verbose=args.verbose,
+                                           tensorboard_log=tb_dir, **kwargs)
+    except (TypeError, ValueError, AssertionError) as err:  # SB3's own checks of the values
+        vec_env.close()
+        raise TrainingError(f"--hyperparams: {algo.upper()} refuses them "
+                            f"({' '.join(str(err).split()) or type(err).__name__})") from None
+    os.makedirs(args.out, exist_ok=True)
+    callbacks = []
+    evaluation = None
+    if eval_freq > 0:
+        evaluation = make_eval_callback(args.env, env_kwargs, args.out, eval_freq,
+                                        args.eval_episodes, args.eval_seed)
+        callbacks.append(evaluation)
     if args.demo is not None:
         callbacks.insert(0, make_demonstration_start(
             args.env, env_kwargs, args.demo, margin=args.demo_margin, episodes=args.demo_episodes,
@@ -387,8 +480,6 @@ def train(args: argparse.Namespace) -> dict[str, Any]:
 
 
 def _check_demo_args(args: argparse.Namespace, algo: str, n_envs: int) -> None:
-    from drrac_gym.baselines import BASELINES
-
     if algo == "ppo":
         raise TrainingError("--demo needs a replay buffer: algorithm sac or td3")
     if n_envs != 1:
@@ -411,11 +502,8 @@ def _training_envs(env_id: str, env_kwargs: dict[str, Any], n_envs: int, seed: i
     """The SB3 ``VecEnv`` of ``n_envs`` envs seeded seed + i: ``DummyVecEnv`` over one env, the
     batched vector env (:class:`drrac_gym.vector.SB3VecEnv`, N arms in this process, its physics
     on ``threads`` threads, None: the cores available) for more."""
-    import gymnasium as gym
-    from stable_baselines3.common.env_util import make_vec_env
+    from stable_baselines3.common.env_util import make_vec_env  # the 'train' extra
     from stable_baselines3.common.vec_env import DummyVecEnv, VecMonitor
-
-    from drrac_gym.vector import SB3VecEnv
 
     if n_envs == 1:
         return make_vec_env(_make_env, n_envs=1, seed=seed, vec_env_cls=DummyVecEnv,
@@ -429,17 +517,13 @@ def _training_envs(env_id: str, env_kwargs: dict[str, Any], n_envs: int, seed: i
 
 
 def _make_env(env_id: str, **kwargs: Any) -> Any:
-    """``gym.make`` after registering the envs."""
-    import gymnasium as gym
-
-    import drrac_gym  # noqa: F401
-
+    """``gym.make`` (a module-level function, so that SB3 can pickle it)."""
     return gym.make(env_id, **kwargs)
 
 
 def _has_tensorboard() -> bool:
     try:
-        import tensorboard  # noqa: F401
+        import tensorboard  # noqa: F401  (the 'train' extra)
     except ImportError:
         return False
     return True
@@ -474,8 +558,6 @@ def _command_args(args: argparse.Namespace) -> list[str]:
 def parse_json_or_pairs(name: str, items: Sequence[str] | None) -> dict[str, Any]:
     """``--env-kwargs``: one JSON object (``'{"max_speed": 0.5}'``) or ``K=V`` pairs (Python
     literals, as ``drrac-gym evaluate``)."""
-    from drrac_gym.evaluation import EvaluationError, parse_env_kwargs
-
     items = list(items or [])
     if len(items) == 1 and items[0].lstrip().startswith("{"):
         try:
@@ -497,7 +579,7 @@ def parse_json_or_pairs(name: str, items: Sequence[str] | None) -> dict[str, Any
 def _require_train_extra() -> None:
     """:class:`~drrac_gym.errors.MissingExtraError` unless the ``train`` extra's packages
     (Stable-Baselines3, PyTorch, PyYAML) import."""
-    try:
+    try:  # the 'train' extra
         import stable_baselines3  # noqa: F401
         import torch  # noqa: F401
         import yaml  # noqa: F401
@@ -509,7 +591,7 @@ def run(args: argparse.Namespace) -> int:
     try:
         _require_train_extra()
         manifest = train(args)
-    except (TrainingError, MissingExtraError) as err:
+    except DrracGymError as err:
         print(f"drrac-gym train: error: {err}", file=sys.stderr)
         return 2
     summary = manifest.get("evaluation", {}).get("summary", {})

@@ -6,6 +6,7 @@ import argparse
 import sys
 from collections.abc import Sequence
 
+from drrac_gym import cli_types as arg
 from drrac_gym.agents.arguments import add_arguments
 from drrac_gym.gl import headless_gl_default
 
@@ -70,7 +71,7 @@ def _add_evaluate(sub: argparse._SubParsersAction) -> None:
         "write episodes.csv, summary.csv, summary.json and summary.md.",
     )
     ev.__class__ = _OneLineErrorParser
-    ev.add_argument("--env", default=None,
+    ev.add_argument("--env", default=None, type=arg.env_id,
                     help="env id (default: the one the learned policies were trained on, else "
                     "drrac_gym/TwoLink-v0)")
     ev.add_argument("--controller", nargs="+", default=["darac", "drrac"], metavar="NAME",
@@ -79,27 +80,31 @@ def _add_evaluate(sub: argparse._SubParsersAction) -> None:
                     metavar="POLICY", help="baselines (goal, projected, detour), "
                     "pretrained:NAME (drrac-gym list), SB3 .zip files (ALGO:PATH to give the "
                     "algorithm) or rl-zoo3 run folders; LABEL=... names one in the tables")
-    ev.add_argument("--episodes", type=int, default=10, help="episodes per pair")
-    ev.add_argument("--seed", type=int, default=0, help="episode i uses reset seed SEED + i")
-    ev.add_argument("--workers", type=int, default=1,
+    ev.add_argument("--episodes", type=arg.positive_int, default=10, help="episodes per pair")
+    ev.add_argument("--seed", type=arg.non_negative_int, default=0, help="episode i uses reset seed SEED + i")
+    ev.add_argument("--workers", type=arg.positive_int, default=1,
                     help="worker processes (at most the CPU cores; the results do not depend on it)")
     ev.add_argument("--backend", default="local",
                     help="local (default: --workers processes) or ray (every episode a Ray task; "
                     "the results do not depend on it)")
     ev.add_argument("--address", default=None,
                     help="Ray cluster to join (with --backend ray; default: a local instance)")
-    ev.add_argument("--out", default="out/evaluate", help="output directory")
+    ev.add_argument("--out", default="out/evaluate", type=arg.output_folder,
+                    help="output directory (episodes.csv grows as episodes finish)")
+    ev.add_argument("--resume", action="store_true",
+                    help="keep the episodes OUT/episodes.csv has of this evaluation and run only "
+                    "the others")
     ev.add_argument("--env-kwargs", nargs="*", default=[], metavar="K=V",
                     help="env constructor kwargs (Python literals)")
-    ev.add_argument("--max-episode-steps", type=int, default=None,
+    ev.add_argument("--max-episode-steps", type=arg.positive_int, default=None,
                     help="override the env's time limit (steps)")
     ev.add_argument("--algo", default=None, help="SB3 algorithm of the .zip policies")
-    ev.add_argument("--margin", type=float, default=None,
+    ev.add_argument("--margin", type=arg.non_negative_float, default=None,
                     help="boundary margin of projected/detour (m, default 0.02)")
     ev.add_argument("--reference", default=None,
                     help="reference policy of the paired differences (default: the first)")
     ev.add_argument("--no-progress", action="store_true", help="no progress bar")
-    ev.add_argument("--video", type=int, default=0, metavar="N",
+    ev.add_argument("--video", type=arg.non_negative_int, default=0, metavar="N",
                     help="also write OUT/videos/<controller>-<policy>-ep<i>.mp4 of the first N "
                     "episodes of every pair (needs the 'video' extra; frame size from "
                     "--env-kwargs width=... height=...)")
@@ -152,7 +157,8 @@ def build_parser() -> argparse.ArgumentParser:
     sub.add_parser("list", help="list the environments, controllers, baselines, pretrained "
                    "policies and hyperparameter files").set_defaults(run=_list)
     rep = sub.add_parser("reproduce", help="re-run the paper's scenarios and check its claims")
-    rep.add_argument("--out", default="out/reproduce", help="output directory")
+    rep.add_argument("--out", default="out/reproduce", type=arg.output_folder,
+                     help="output directory")
     rep.add_argument("--quick", action="store_true", help="shorter runs (for tests)")
     rep.add_argument("--only", nargs="+", metavar="NAME", help="run only these scenario groups")
     rep.add_argument("--video", action="store_true",

@@ -85,6 +85,21 @@ def non_negative_int(name: str, value: Any) -> int:
     return _integer_at_least(name, value, 0)
 
 
+def integer_in(name: str, value: Any, low: int, high: int) -> int:
+    """An integer in ``[low, high]``."""
+    value = _integer_at_least(name, value, low)
+    if value > high:
+        raise InvalidArgumentError(f"{name} must be an integer in [{low}, {high}], got {value!r}")
+    return value
+
+
+def frequency(name: str, value: Any) -> int:
+    """Timesteps between two events (evaluations, checkpoints): an integer >= 0, 0 for none."""
+    if isinstance(value, (int, np.integer)) and not isinstance(value, bool) and value < 0:
+        raise InvalidArgumentError(f"{name} must be an integer >= 0 (0: none), got {value!r}")
+    return non_negative_int(name, value)
+
+
 def _integer_at_least(name: str, value: Any, low: int) -> int:
     if isinstance(value, bool) or not isinstance(value, (int, np.integer)):
         raise ArgumentTypeError(

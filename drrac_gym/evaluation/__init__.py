@@ -28,6 +28,8 @@ settles) are left out of a statistic, and its ``n`` says how many remained; bool
 Modules: :mod:`~drrac_gym.evaluation.config` (:class:`EvalConfig` and its checks),
 :mod:`~drrac_gym.evaluation.policies` (baselines and SB3 models), :mod:`~drrac_gym.evaluation.episode`
 (one episode), :mod:`~drrac_gym.evaluation.runner` (all of a config's episodes, videos),
+:mod:`~drrac_gym.evaluation.log` (``episodes.csv`` as it grows; ``--resume``),
+:mod:`~drrac_gym.evaluation.shipped` (the index of the shipped policies' manifests),
 :mod:`~drrac_gym.evaluation.stats`, :mod:`~drrac_gym.evaluation.report` (files and tables) and
 :mod:`~drrac_gym.evaluation.command` (``drrac-gym evaluate``). Everything public is importable from
 ``drrac_gym.evaluation`` itself.
@@ -38,6 +40,7 @@ from drrac_gym.evaluation.config import (
     EvalConfig,
     EvaluationError,
     apply_policy_env_kwargs,
+    check_env_id,
     parse_env_kwargs,
     trained_env_id,
     validate_config,
@@ -55,6 +58,7 @@ from drrac_gym.evaluation.policies import (
 )
 from drrac_gym.evaluation.report import TABLE_METRICS, format_table, markdown_report, write_outputs
 from drrac_gym.evaluation.runner import available_cores, evaluate, record_episodes
+from drrac_gym.evaluation.shipped import ShippedPolicy, shipped_policies, shipped_policy
 from drrac_gym.evaluation.stats import SUMMARY_METRICS, summarize, t_quantile_975
 
 __all__ = [
@@ -65,8 +69,10 @@ __all__ = [
     "EvaluationError",
     "NormalizedPolicy",
     "PolicySource",
+    "ShippedPolicy",
     "apply_policy_env_kwargs",
     "available_cores",
+    "check_env_id",
     "detect_algo",
     "evaluate",
     "format_table",
@@ -77,6 +83,8 @@ __all__ = [
     "resolve_policy",
     "run_cli",
     "run_episode",
+    "shipped_policies",
+    "shipped_policy",
     "split_policy_spec",
     "summarize",
     "t_quantile_975",

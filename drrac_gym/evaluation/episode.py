@@ -6,18 +6,16 @@ from __future__ import annotations
 from collections.abc import Callable
 from typing import Any
 
+import gymnasium as gym
 import numpy as np
+
+from drrac_gym.wrappers import EpisodeMetrics
 
 
 def make_env(env_id: str, env_kwargs: dict[str, Any], controller: str,
              max_steps: int | None) -> Any:
     """``gym.make(env_id, controller=controller, **env_kwargs)`` under
     :class:`~drrac_gym.wrappers.EpisodeMetrics`, limited to ``max_steps`` steps if given."""
-    import gymnasium as gym
-
-    import drrac_gym  # noqa: F401
-    from drrac_gym.wrappers import EpisodeMetrics
-
     kwargs = dict(env_kwargs)
     if max_steps is not None:
         kwargs["max_episode_steps"] = max_steps

@@ -5,8 +5,8 @@
   ``--algo``, or by an ``ALGO:`` prefix (``sac:model.zip``); loaded with its ``VecNormalize``
   statistics when they lie beside it as ``<stem>_vecnormalize.pkl`` (what ``drrac-gym train``
   writes);
-* ``pretrained:NAME``: a policy shipped in the package (:mod:`drrac_gym.agents`; ``drrac-gym
-  list`` names them), from any directory;
+* ``pretrained:NAME``: a policy shipped in the package (:mod:`~drrac_gym.evaluation.shipped`;
+  ``drrac-gym list`` names them), from any directory;
 * an rl-zoo3 run folder (``logs/sac/drrac_gym-TwoLink-v0_1``): its final model
   ``<env>.zip`` (else ``best_model.zip``), with the algorithm, env id and env kwargs of
   ``<env>/args.yml`` and ``<env>/config.yml``, and the ``VecNormalize`` statistics
@@ -22,7 +22,9 @@ applies them to the evaluation.
 
 :func:`resolve_policy` turns such a value into a :class:`PolicySource`, checking the file on
 the way (not a zip, a truncated zip, no Stable-Baselines3 model, a wrong algorithm); every problem
-is an :class:`~drrac_gym.errors.EvaluationError` with a one-line message.
+is an :class:`~drrac_gym.errors.EvaluationError` with a one-line message. A value is resolved once,
+when an :class:`~drrac_gym.evaluation.config.EvalConfig` is made, and the evaluation carries the
+:class:`PolicySource` down to :func:`make_policy` in every worker.
 """
 
 from __future__ import annotations
@@ -35,9 +37,12 @@ from collections.abc import Mapping
 from dataclasses import dataclass, field
 from typing import Any
 
+import gymnasium as gym
 import numpy as np
 
+from drrac_gym.baselines import BASELINES, make_baseline
 from drrac_gym.errors import EvaluationError, MissingExtraError
+from drrac_gym.evaluation.shipped import shipped_policy
 
 #: Stable-Baselines3 algorithms accepted by ``--algo``.
 ALGOS = ("A2C", "DDPG", "DQN", "PPO", "SAC", "TD3")
@@ -113,14 +118,12 @@ def vecnormalize_path(model_path: str) -> str:
 def resolve_policy(spec: str) -> PolicySource:
     """The :class:`PolicySource` of a ``--policy`` value; :class:`EvaluationError` if it names
     nothing usable (unknown name, missing or damaged file)."""
-    from drrac_gym.baselines import BASELINES
-
     label = policy_label(spec)
     algo, target = split_policy_spec(spec)
     if target in BASELINES:
         return PolicySource(spec, label, baseline=target)
     if target.startswith(PRETRAINED):
-        target = _pretrained(target[len(PRETRAINED):])
+        target = shipped_policy(target[len(PRETRAINED):]).model
     allowed = f"allowed: {', '.join(BASELINES)}, or {POLICY_FORMS}"
     if os.path.isdir(target):
         params = _zoo_params(target)
@@ -171,7 +174,7 @@ def _read_zoo_yaml(path: str) -> dict[str, Any]:
     """An rl-zoo3 ``args.yml`` / ``config.yml`` (a dumped ``OrderedDict``), read without running
     arbitrary tags: only the ``OrderedDict`` and ``tuple`` ones are understood."""
     try:
-        import yaml
+        import yaml  # the 'train' extra
     except ImportError as err:
         raise MissingExtraError("train", f"reading the rl-zoo3 file {path!r}", err.name) from None
 
@@ -225,15 +228,6 @@ def _zoo_source(spec: str, label: str, model: str, algo: str | None, params: str
                         vecnormalize=stats if normalized else None,
                         env_id=args.get("env"), env_kwargs=env_kwargs,
                         recorded_in=args_path if args else config_path)
-
-
-def _pretrained(name: str) -> str:
-    from drrac_gym.agents import pretrained_path
-
-    try:
-        return pretrained_path(name)
-    except ValueError as err:
-        raise EvaluationError(f"{err} (drrac-gym list shows them)") from None
 
 
 def _manifest(model_path: str) -> tuple[dict[str, Any], str | None]:
@@ -338,18 +332,23 @@ class NormalizedPolicy:
         return self.model.predict(obs, state, episode_start, deterministic)
 
 
-def make_policy(spec: str, env: Any, algo: str | None, margin: float | None) -> Any:
-    """The policy ``spec`` names for ``env``: a baseline (``margin`` in m, None: its default) or
-    a loaded SB3 model (algorithm: :func:`model_algo`), on CPU with one torch thread, behind its
-    ``VecNormalize`` statistics if it has them. :class:`EvaluationError` if it cannot be loaded
-    or its observation space is not the env's; :class:`~drrac_gym.errors.MissingExtraError`
-    without Stable-Baselines3."""
-    from drrac_gym.baselines import make_baseline
-
-    source = resolve_policy(spec)
+def make_policy(source: PolicySource | str, env: Any, algo: str | None,
+                margin: float | None) -> Any:
+    """The policy of ``source`` (or of a ``--policy`` value, resolved here) for ``env``: a
+    baseline (``margin`` in m, None: its default) or a loaded SB3 model (algorithm:
+    :func:`model_algo`), on CPU with one torch thread, behind its ``VecNormalize`` statistics if
+    it has them. :class:`EvaluationError` if it cannot be loaded or its observation space is not
+    the env's; :class:`~drrac_gym.errors.MissingExtraError` without Stable-Baselines3."""
+    if isinstance(source, str):
+        source = resolve_policy(source)
     if source.baseline is not None:
+        if isinstance(env.observation_space, gym.spaces.Dict):
+            raise EvaluationError(
+                f"policy {source.label!r}: the scripted baselines read the flat observation, not "
+                "a dict one: leave out --env-kwargs obs_mode='dict'"
+            )
         return make_baseline(source.baseline, env, margin)
-    try:
+    try:  # the 'train' extra
         import stable_baselines3
         import torch
         from stable_baselines3.common.vec_env import DummyVecEnv, VecNormalize

@@ -7,8 +7,9 @@ import csv
 import json
 import os
 from collections.abc import Sequence
-from dataclasses import asdict
 from typing import Any
+
+from tabulate import tabulate
 
 from drrac_gym.evaluation.config import EvalConfig
 
@@ -41,8 +42,6 @@ def format_table(
 ) -> str:
     """The controller × policy table (mean ± 95 % half-width) of ``stats[kind]`` (``"summary"``
     or ``"paired"``), via tabulate."""
-    from tabulate import tabulate
-
     cells: dict[tuple[str, str], dict[str, str]] = {}
     for rec in stats[kind]:
         if rec["metric"] in metrics:
@@ -53,7 +52,8 @@ def format_table(
                     disable_numparse=True)
 
 
-def _csv_value(v: Any) -> Any:
+def csv_value(v: Any) -> Any:
+    """A value as ``episodes.csv`` holds it (None as empty, floats by ``repr``)."""
     if v is None:
         return ""
     if isinstance(v, float):
@@ -67,7 +67,7 @@ def _write_csv(path: str, records: Sequence[dict[str, Any]]) -> None:
         writer = csv.DictWriter(f, fieldnames=fields)
         writer.writeheader()
         for r in records:
-            writer.writerow({k: _csv_value(r.get(k)) for k in fields})
+            writer.writerow({k: csv_value(r.get(k)) for k in fields})
 
 
 def write_outputs(
@@ -84,7 +84,7 @@ def write_outputs(
     order = ("kind", "controller", "policy", "reference", "metric", "n", "mean", "std",
              "ci_low", "ci_high")
     _write_csv(paths[1], [{k: r.get(k) for k in order} for r in summary_rows])
-    payload = {"config": None if config is None else asdict(config), "confidence": 0.95, **stats}
+    payload = {"config": None if config is None else config.record(), "confidence": 0.95, **stats}
     with open(paths[2], "w") as f:
         json.dump(payload, f, indent=2, default=str)
         f.write("\n")

@@ -7,26 +7,33 @@ from __future__ import annotations
 import json
 import multiprocessing as mp
 import os
+from collections.abc import Callable, Collection
 from typing import Any
+
+from tqdm.auto import tqdm
 
 from drrac_gym.evaluation.config import EvalConfig, apply_policy_env_kwargs, validate_config
 from drrac_gym.evaluation.episode import make_env, run_episode
-from drrac_gym.evaluation.policies import make_policy, policy_label
+from drrac_gym.evaluation.policies import PolicySource, make_policy
+from drrac_gym.evaluation.ray_tasks import ray_map, ray_session
+from drrac_gym.video import VideoWriter, frame_recorder
 
 #: The envs and policies of this process, by config and controller (and policy spec).
 _CACHE: dict[Any, Any] = {}
+#: One episode to run: the env's config, controller, policy, episode index and reset seed.
+Task = tuple[dict[str, Any], str, PolicySource, int, int]
 
 
-def _cached(config_key: tuple, controller: str, spec: str, config: dict[str, Any]):
+def _cached(config_key: tuple, controller: str, source: PolicySource, config: dict[str, Any]):
     key = (config_key, controller)
     if key not in _CACHE:
         _CACHE[key] = make_env(
             config["env_id"], config["env_kwargs"], controller, config["max_episode_steps"]
         )
     env = _CACHE[key]
-    pkey = (config_key, controller, spec)
+    pkey = (config_key, controller, source.spec)
     if pkey not in _CACHE:
-        _CACHE[pkey] = make_policy(spec, env, config["algo"], config["margin"])
+        _CACHE[pkey] = make_policy(source, env, config["algo"], config["margin"])
     return env, _CACHE[pkey]
 
 
@@ -38,18 +45,23 @@ def _close_cache() -> None:
     _CACHE.clear()
 
 
-def _run_task(task: tuple[dict[str, Any], str, str, int, int]) -> dict[str, Any]:
-    config, controller, spec, episode, seed = task
+def _run_task(task: Task) -> dict[str, Any]:
+    config, controller, source, episode, seed = task
     key = (config["env_id"], json.dumps(config["env_kwargs"], sort_keys=True, default=repr),
            config["max_episode_steps"], config["algo"], config["margin"])
-    env, policy = _cached(key, controller, spec, config)
-    row = {"env": config["env_id"], "controller": controller, "policy": policy_label(spec),
+    env, policy = _cached(key, controller, source, config)
+    row = {"env": config["env_id"], "controller": controller, "policy": source.label,
            "episode": episode, "seed": seed}
     row.update(run_episode(env, policy, seed))
     return row
 
 
-def _tasks(config: EvalConfig) -> list[tuple[dict[str, Any], str, str, int, int]]:
+def row_key(row: dict[str, Any]) -> tuple[str, str, int]:
+    """What tells an episode of an evaluation apart: controller, policy label, episode index."""
+    return row["controller"], row["policy"], int(row["episode"])
+
+
+def _tasks(config: EvalConfig) -> list[Task]:
     plain = {"env_id": config.env_id, "env_kwargs": dict(config.env_kwargs),
              "max_episode_steps": config.max_episode_steps, "algo": config.algo,
              "margin": config.margin}
@@ -59,6 +71,14 @@ def _tasks(config: EvalConfig) -> list[tuple[dict[str, Any], str, str, int, int]
         for c in config.controllers
         for p in config.policies
     ]
+
+
+def sort_rows(config: EvalConfig, rows: list[dict[str, Any]]) -> list[dict[str, Any]]:
+    """``rows`` by controller, policy (in the config's orders) and episode."""
+    corder = {c: k for k, c in enumerate(config.controllers)}
+    porder = {label: k for k, label in enumerate(config.labels)}
+    return sorted(rows, key=lambda r: (corder[r["controller"]], porder[r["policy"]],
+                                       int(r["episode"])))
 
 
 def available_cores() -> int:
@@ -82,49 +102,51 @@ def evaluate(config: EvalConfig, progress: bool = False) -> list[dict[str, Any]]
 
 
 def run_tasks(config: EvalConfig, progress: bool = False, backend: str = "local",
-              address: str | None = None) -> list[dict[str, Any]]:
+              address: str | None = None, on_row: Callable[[dict[str, Any]], None] | None = None,
+              skip: Collection[tuple[str, str, int]] = ()) -> list[dict[str, Any]]:
     """:func:`evaluate` for a ``config`` already through
     :func:`~drrac_gym.evaluation.config.apply_policy_env_kwargs` and
-    :func:`~drrac_gym.evaluation.config.validate_config`. ``backend="ray"`` runs every episode
-    as a Ray task of one CPU (:mod:`~drrac_gym.evaluation.ray_tasks`: a local instance with
-    ``config.workers`` CPUs if more than 1, else all; or the cluster at ``address``); the rows
-    are the same as on the local backend."""
-    from tqdm.auto import tqdm
-
-    tasks = _tasks(config)
+    :func:`~drrac_gym.evaluation.config.validate_config`, less the episodes whose
+    :func:`row_key` is in ``skip``; ``on_row`` is called with each row as it comes (in task
+    order, so that what ran before an interruption is kept). ``backend="ray"`` runs every
+    episode as a Ray task of one CPU (:mod:`~drrac_gym.evaluation.ray_tasks`: a local instance
+    with ``config.workers`` CPUs if more than 1, else all; or the cluster at ``address``); the
+    rows are the same as on the local backend."""
+    tasks = [t for t in _tasks(config) if (t[1], t[2].label, t[3]) not in skip]
+    if not tasks:
+        return []
     workers = min(config.workers, available_cores(), len(tasks))
     bar = tqdm(total=len(tasks), desc="episodes", unit="ep", disable=not progress, leave=False)
     rows: list[dict[str, Any]] = []
+
+    def collect(row: dict[str, Any]) -> None:
+        rows.append(row)
+        if on_row is not None:
+            on_row(row)
+        bar.update()
+
     try:
         if backend == "ray":
-            from drrac_gym.evaluation.ray_tasks import ray_map, ray_session
-
             def on_result(task: Any, row: Any, error: BaseException | None) -> None:
                 if error is not None:
                     raise error
-                rows.append(row)
-                bar.update()
+                collect(row)
 
             with ray_session(address, config.workers if config.workers > 1 else None):
                 ray_map(_run_task, tasks, on_result)
         elif workers == 1:
             for task in tasks:
-                rows.append(_run_task(task))
-                bar.update()
+                collect(_run_task(task))
         else:
             ctx = mp.get_context("spawn")
             with ctx.Pool(workers) as pool:
                 for row in pool.imap(_run_task, tasks, chunksize=1):
-                    rows.append(row)
-                    bar.update()
+                    collect(row)
     finally:
         bar.close()
         if workers == 1 and backend != "ray":
             _close_cache()
-    corder = {c: k for k, c in enumerate(config.controllers)}
-    porder = {policy_label(p): k for k, p in enumerate(config.policies)}
-    rows.sort(key=lambda r: (corder[r["controller"]], porder[r["policy"]], r["episode"]))
-    return rows
+    return sort_rows(config, rows)
 
 
 def record_episodes(config: EvalConfig, episodes: int, out_dir: str) -> list[str]:
@@ -132,20 +154,18 @@ def record_episodes(config: EvalConfig, episodes: int, out_dir: str) -> list[str
     every controller × policy cell of ``config``: the same seeds, and so the same runs, as in
     :func:`evaluate` (with the policies' training env kwargs), rendered (``render_mode="rgb_array"``; frame size from the env kwargs
     ``width``/``height``) once per env step and played in real time. Returns the paths."""
-    from drrac_gym.video import VideoWriter, frame_recorder
-
     config = apply_policy_env_kwargs(config)[0]
     kwargs = {**config.env_kwargs, "render_mode": "rgb_array"}
     paths = []
     for controller in config.controllers:
         env = make_env(config.env_id, kwargs, controller, config.max_episode_steps)
         try:
-            for spec in config.policies:
-                policy = make_policy(spec, env, config.algo, config.margin)
+            for source in config.policies:
+                policy = make_policy(source, env, config.algo, config.margin)
                 for i in range(min(episodes, config.episodes)):
                     seed = config.seed + i
-                    path = os.path.join(out_dir, f"{controller}-{policy_label(spec)}-ep{i:03d}.mp4")
-                    label = f"{controller} / {policy_label(spec)} / seed {seed}"
+                    path = os.path.join(out_dir, f"{controller}-{source.label}-ep{i:03d}.mp4")
+                    label = f"{controller} / {source.label} / seed {seed}"
                     with VideoWriter(path, 1.0 / env.unwrapped.dt) as writer:
                         run_episode(env, policy, seed, frame_recorder(writer, env, label))
                     paths.append(path)

@@ -6,6 +6,8 @@ import argparse
 import sys
 from typing import Any
 
+from drrac_gym import cli_types as arg
+
 __all__ = ["add_arguments", "config_from_args", "run_cli"]
 
 
@@ -20,19 +22,19 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
                         help="algorithms trained: ppo, sac, td3 (default ppo)")
     parser.add_argument("--seeds", nargs="+", default=["5"], metavar="K",
                         help="training seeds: K (0 … K-1), a list, or ranges A-B (default 5)")
-    parser.add_argument("--timesteps", type=lambda v: int(float(v)), default=100_000,
+    parser.add_argument("--timesteps", type=arg.positive_int, default=100_000,
                         help="training timesteps per run (default 1e5)")
-    parser.add_argument("--eval-episodes", type=int, default=100,
+    parser.add_argument("--eval-episodes", type=arg.positive_int, default=100,
                         help="held-out evaluation episodes per run (default 100)")
-    parser.add_argument("--eval-seed", type=int, default=100_000,
+    parser.add_argument("--eval-seed", type=arg.non_negative_int, default=100_000,
                         help="held-out episode i uses reset seed EVAL_SEED + i (default 100000)")
-    parser.add_argument("--eval-freq", type=lambda v: int(float(v)), default=None,
-                        help="timesteps between learning-curve evaluations (default: a tenth of "
-                        "--timesteps)")
-    parser.add_argument("--curve-episodes", type=int, default=None,
+    parser.add_argument("--eval-freq", type=arg.frequency, default=None,
+                        help="timesteps between learning-curve evaluations (0: none; default: a "
+                        "tenth of --timesteps)")
+    parser.add_argument("--curve-episodes", type=arg.positive_int, default=None,
                         help="episodes per learning-curve evaluation: the first held-out ones "
                         "(default: 10, at most --eval-episodes)")
-    parser.add_argument("--n-envs", type=int, default=16,
+    parser.add_argument("--n-envs", type=arg.positive_int, default=16,
                         help="envs PPO steps together in the batched vector env (default 16; "
                         "SAC and TD3 use one)")
     parser.add_argument("--hyperparams", nargs="*", default=[], metavar="K=V",
@@ -47,12 +49,13 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
     parser.add_argument("--address", default=None,
                         help="Ray cluster to join (e.g. HEAD:6379, or auto); default: a local "
                         "Ray instance")
-    parser.add_argument("--workers", type=int, default=None,
+    parser.add_argument("--workers", type=arg.positive_int, default=None,
                         help="local: processes (default 1, in this process); ray: runs in flight "
                         "(default: as many as there are CPUs)")
-    parser.add_argument("--reps", type=int, default=2000,
+    parser.add_argument("--reps", type=arg.positive_int, default=2000,
                         help="bootstrap replications of the intervals (default 2000)")
-    parser.add_argument("--out", default="out/sweep", help="output directory")
+    parser.add_argument("--out", default="out/sweep", type=arg.output_folder,
+                        help="output directory")
     parser.add_argument("--aggregate-only", action="store_true",
                         help="only regenerate runs.csv, aggregate.json/md and the figures from "
                         "OUT/runs")

@@ -83,8 +83,9 @@ def validate(config: SweepConfig) -> None:
             raise SweepError(f"--{name.removesuffix('s')}: none given")
     if not (config.algos or config.baselines):
         raise SweepError("nothing to run: give --algo or --baselines")
-    for name in ("timesteps", "eval_episodes", "eval_freq", "curve_episodes", "n_envs"):
+    for name in ("timesteps", "eval_episodes", "curve_episodes", "n_envs"):
         check.positive_int(f"--{name.replace('_', '-')}", getattr(config, name))
+    check.frequency("--eval-freq", config.eval_freq)
     check.non_negative_int("--eval-seed", config.eval_seed)
     if config.curve_episodes > config.eval_episodes:
         raise SweepError(f"--curve-episodes {config.curve_episodes} is more than --eval-episodes "
