@@ -14,6 +14,8 @@ theme:
   features:
     - content.code.copy
     - navigation.sections
+# docs/envs/*.md are written from the envs' docstrings by `python docs/hooks/env_pages.py` and
+# committed (so that their links work in the repository too); the hook fails a stale one.
 hooks:
   - docs/hooks/env_pages.py
 plugins:
@@ -49,6 +51,9 @@ nav:
       - Puma560Position-v0: envs/Puma560Position-v0.md
       - Puma560Pose-v0: envs/Puma560Pose-v0.md
       - MJCFArm-v0: envs/MJCFArm-v0.md
+      - TwoLink-v1: envs/TwoLink-v1.md
+      - Puma560Position-v1: envs/Puma560Position-v1.md
+      - Puma560Pose-v1: envs/Puma560Pose-v1.md
       - The PUMA 560 model: puma560.md
   - Vector envs: vector.md
   - Controllers and equations: controllers.md

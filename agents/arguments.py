@@ -19,7 +19,7 @@ TRAINABLE_ALGOS = ("ppo", "sac", "td3")
 def add_arguments(parser: argparse.ArgumentParser) -> None:
     """Add the arguments of ``drrac-gym train`` to ``parser``: every value is checked as it is
     parsed (:mod:`drrac_gym.cli_types`); 0 means none for every frequency."""
-    parser.add_argument("--algo", default="sac", type=str.lower, choices=TRAINABLE_ALGOS,
+    parser.add_argument("--algo", default="sac", type=arg.one_of("algorithm", TRAINABLE_ALGOS),
                         help="algorithm (default sac)")
     parser.add_argument("--env", default="drrac_gym/TwoLink-v0", type=arg.env_id, help="env id")
     parser.add_argument("--controller", default="drrac", choices=LAW_NAMES,

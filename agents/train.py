@@ -62,6 +62,7 @@ from drrac_gym.agents.demonstrations import make_demonstration_start
 import drrac_gym
 from drrac_gym import validation as check
 from drrac_gym.baselines import BASELINES
+from drrac_gym.cli_types import OneLineErrorParser
 from drrac_gym.errors import DrracGymError, InvalidArgumentError, MissingExtraError
 from drrac_gym.evaluation import (
     EvalConfig,
@@ -334,8 +335,8 @@ def check_hyperparams(algo: str, params: dict[str, Any], overrides: dict[str, An
             f"{check.unknown_names(unknown, allowed)}; allowed: {', '.join(sorted(allowed))}"
         )
     for key, value in overrides.items():
-        if key in EXPRESSION_KEYS or key not in signature or (
-                key == "learning_rate" and isinstance(value, str)):
+        if key in (*EXPRESSION_KEYS, "replay_buffer_class") or key not in signature or (
+                key == "learning_rate" and isinstance(value, str)):  # names the trainer converts
             continue
         annotation = signature[key].annotation
         if not _accepts(annotation, value):
@@ -486,15 +487,12 @@ def _check_demo_args(args: argparse.Namespace, algo: str, n_envs: int) -> None:
         raise TrainingError(f"--demo fills the replay buffer of one env; got --n-envs {n_envs}")
     if args.demo not in BASELINES:
         raise TrainingError(f"--demo: unknown baseline {args.demo!r}; allowed: {', '.join(BASELINES)}")
-    if args.demo_episodes < 1:
-        raise TrainingError(f"--demo-episodes must be >= 1, got {args.demo_episodes}")
+    check.positive_int("--demo-episodes", args.demo_episodes)
     for name in ("bc_steps", "critic_warmup_steps", "bc_per_rollout"):
-        if getattr(args, name) < 0:
-            raise TrainingError(f"--{name.replace('_', '-')} must be >= 0, got {getattr(args, name)}")
-    if args.demo_margin is not None and not args.demo_margin >= 0:
-        raise TrainingError(f"--demo-margin must be >= 0, got {args.demo_margin}")
-    if not args.demo_noise >= 0:
-        raise TrainingError(f"--demo-noise must be >= 0, got {args.demo_noise}")
+        check.non_negative_int(f"--{name.replace('_', '-')}", getattr(args, name))
+    if args.demo_margin is not None:
+        check.positive("--demo-margin", args.demo_margin, allow_zero=True)
+    check.positive("--demo-noise", args.demo_noise, allow_zero=True)
 
 
 def _training_envs(env_id: str, env_kwargs: dict[str, Any], n_envs: int, seed: int,
@@ -604,7 +602,8 @@ def run(args: argparse.Namespace) -> int:
 
 
 def main(argv: Sequence[str] | None = None) -> int:
-    parser = argparse.ArgumentParser(prog="python -m drrac_gym.agents.train", description=__doc__.split("\n")[0])
+    parser = OneLineErrorParser(prog="python -m drrac_gym.agents.train",
+                                description=__doc__.split("\n")[0])
     add_arguments(parser)
     return run(parser.parse_args(argv))
 

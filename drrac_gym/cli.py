@@ -6,19 +6,30 @@ import argparse
 import sys
 from collections.abc import Sequence
 
-from drrac_gym import cli_types as arg
-from drrac_gym.agents.arguments import add_arguments
 from drrac_gym.gl import headless_gl_default
+
+headless_gl_default()  # before MuJoCo is imported
+
+from drrac_gym import __version__  # noqa: E402
+from drrac_gym import cli_types as arg  # noqa: E402
+from drrac_gym.agents import hyperparams_path  # noqa: E402
+from drrac_gym.agents.arguments import TRAINABLE_ALGOS, add_arguments  # noqa: E402
+from drrac_gym.agents.train import run as train  # noqa: E402
+from drrac_gym.baselines import BASELINES  # noqa: E402
+from drrac_gym.envs import ENV_SPECS  # noqa: E402
+from drrac_gym.envs.arm_env import CONTROLLERS  # noqa: E402
+from drrac_gym.evaluation import run_cli as evaluate, shipped_policies  # noqa: E402
+from drrac_gym.reproduce import reproduce  # noqa: E402
+from drrac_gym.sweep.command import add_arguments as add_sweep_arguments  # noqa: E402
+from drrac_gym.sweep.command import run_cli as sweep  # noqa: E402
+
+#: What ``drrac-gym --help`` says first.
+DESCRIPTION = ("Singularity-robust resolved-acceleration control (DARAC, DRRAC) on MuJoCo arms: "
+               "list what is there, reproduce the paper, evaluate and train policies, sweep.")
 
 
 def _list(args: argparse.Namespace) -> int:
     """The envs, controllers, scripted baselines, shipped policies and hyperparameter files."""
-    from drrac_gym.agents import hyperparams_path, pretrained_manifest, pretrained_names
-    from drrac_gym.agents.arguments import TRAINABLE_ALGOS
-    from drrac_gym.baselines import BASELINES
-    from drrac_gym.envs import ENV_SPECS
-    from drrac_gym.envs.arm_env import CONTROLLERS
-
     print("environments:")
     for env_id in ENV_SPECS:
         print(f"  {env_id}")
@@ -29,8 +40,8 @@ def _list(args: argparse.Namespace) -> int:
     for name in BASELINES:
         print(f"  {name}")
     print("pretrained policies (--policy pretrained:NAME; trained env and kwargs):")
-    for name in pretrained_names():
-        m = pretrained_manifest(name)
+    for name, shipped in shipped_policies().items():
+        m = shipped.manifest
         kwargs = ", ".join(f"{k}={v!r}" for k, v in m["env_kwargs"].items())
         print(f"  {name}  {m['algorithm']} on {m['env_id']} ({kwargs})")
     print("hyperparameters (rl-zoo3 format; --conf-file drrac_gym.agents.hyperparams.ALGO):")
@@ -40,28 +51,7 @@ def _list(args: argparse.Namespace) -> int:
 
 
 def _reproduce(args: argparse.Namespace) -> int:
-    from drrac_gym.reproduce import reproduce
-
     return reproduce(args.out, quick=args.quick, only=args.only, video=args.video)
-
-
-def _evaluate(args: argparse.Namespace) -> int:
-    from drrac_gym.evaluation import run_cli
-
-    return run_cli(args)
-
-
-class _OneLineErrorParser(argparse.ArgumentParser):
-    """Reports a usage error as one line on stderr (exit code 2), without the usage block."""
-
-    def error(self, message: str):  # type: ignore[override]
-        self.exit(2, f"{self.prog}: error: {message}\n")
-
-    def parse_known_args(self, args=None, namespace=None):  # type: ignore[override]
-        namespace, extras = super().parse_known_args(args, namespace)
-        if extras:
-            self.error(f"unrecognized arguments: {' '.join(extras)}")
-        return namespace, extras
 
 
 def _add_evaluate(sub: argparse._SubParsersAction) -> None:
@@ -70,7 +60,7 @@ def _add_evaluate(sub: argparse._SubParsersAction) -> None:
         description="Run every policy under every controller on the same reset seeds and "
         "write episodes.csv, summary.csv, summary.json and summary.md.",
     )
-    ev.__class__ = _OneLineErrorParser
+    ev.__class__ = arg.OneLineErrorParser
     ev.add_argument("--env", default=None, type=arg.env_id,
                     help="env id (default: the one the learned policies were trained on, else "
                     "drrac_gym/TwoLink-v0)")
@@ -108,37 +98,24 @@ def _add_evaluate(sub: argparse._SubParsersAction) -> None:
                     help="also write OUT/videos/<controller>-<policy>-ep<i>.mp4 of the first N "
                     "episodes of every pair (needs the 'video' extra; frame size from "
                     "--env-kwargs width=... height=...)")
-    ev.set_defaults(run=_evaluate)
+    ev.set_defaults(run=evaluate)
 
 
 def _add_train(sub: argparse._SubParsersAction) -> None:
-    """``drrac-gym train``: :mod:`drrac_gym.agents.train` (``agents/train.py`` in a checkout),
-    imported only when the command runs (it needs the ``train`` extra)."""
-
-    def run(args: argparse.Namespace) -> int:
-        from drrac_gym.agents.train import run as train
-
-        return train(args)
-
+    """``drrac-gym train``: :mod:`drrac_gym.agents.train` (``agents/train.py`` in a checkout;
+    it imports the ``train`` extra only when it runs)."""
     tr = sub.add_parser(
         "train", help="train PPO / SAC / TD3 (Stable-Baselines3) on an env",
         description="Train with the hyperparameters of agents/hyperparams/<algo>.yml (rl-zoo3 "
         "format) and write the model, checkpoints, evaluations and a manifest.",
     )
-    tr.__class__ = _OneLineErrorParser
+    tr.__class__ = arg.OneLineErrorParser
     add_arguments(tr)
-    tr.set_defaults(run=run)
+    tr.set_defaults(run=train)
 
 
 def _add_sweep(sub: argparse._SubParsersAction) -> None:
-    """``drrac-gym sweep``: :mod:`drrac_gym.sweep`, imported only when the command runs."""
-    from drrac_gym.sweep.command import add_arguments as add_sweep_arguments
-
-    def run(args: argparse.Namespace) -> int:
-        from drrac_gym.sweep.command import run_cli
-
-        return run_cli(args)
-
+    """``drrac-gym sweep``: :mod:`drrac_gym.sweep` (its extras are imported when it runs)."""
     sw = sub.add_parser(
         "sweep", help="train many seeds × envs × controllers × algorithms (local or Ray), "
         "evaluate on held-out seeds, rliable statistics",
@@ -146,17 +123,19 @@ def _add_sweep(sub: argparse._SubParsersAction) -> None:
         "held-out reset seeds with the scripted baselines; resumable. Writes OUT/runs/, runs.csv, "
         "aggregate.json, improvement.json, aggregate.md and figures.",
     )
-    sw.__class__ = _OneLineErrorParser
+    sw.__class__ = arg.OneLineErrorParser
     add_sweep_arguments(sw)
-    sw.set_defaults(run=run)
+    sw.set_defaults(run=sweep)
 
 
 def build_parser() -> argparse.ArgumentParser:
-    parser = argparse.ArgumentParser(prog="drrac-gym", description=__doc__)
+    parser = arg.OneLineErrorParser(prog="drrac-gym", description=DESCRIPTION)
+    parser.add_argument("--version", action="version", version=f"drrac-gym {__version__}")
     sub = parser.add_subparsers(dest="command", required=True)
     sub.add_parser("list", help="list the environments, controllers, baselines, pretrained "
                    "policies and hyperparameter files").set_defaults(run=_list)
     rep = sub.add_parser("reproduce", help="re-run the paper's scenarios and check its claims")
+    rep.__class__ = arg.OneLineErrorParser
     rep.add_argument("--out", default="out/reproduce", type=arg.output_folder,
                      help="output directory")
     rep.add_argument("--quick", action="store_true", help="shorter runs (for tests)")
@@ -172,7 +151,6 @@ def build_parser() -> argparse.ArgumentParser:
 
 
 def main(argv: Sequence[str] | None = None) -> int:
-    headless_gl_default()  # before MuJoCo is imported (the train parser imports it)
     args = build_parser().parse_args(argv)
     return args.run(args)
 

@@ -19,8 +19,21 @@ from drrac_gym import validation as check
 from drrac_gym.errors import DrracGymError
 from drrac_gym.evaluation.config import check_env_id
 
-__all__ = ["env_id", "frequency", "non_negative_float", "non_negative_int", "output_file",
+__all__ = ["OneLineErrorParser", "env_id", "frequency", "non_negative_float", "non_negative_int", "one_of", "output_file",
            "output_folder", "positive_float", "positive_int", "verbosity"]
+
+class OneLineErrorParser(argparse.ArgumentParser):
+    """Reports a usage error as one line on stderr (exit code 2), without the usage block."""
+
+    def error(self, message: str):  # type: ignore[override]
+        self.exit(2, f"{self.prog}: error: {message}\n")
+
+    def parse_known_args(self, args=None, namespace=None):  # type: ignore[override]
+        namespace, extras = super().parse_known_args(args, namespace)
+        if extras:
+            self.error(f"unrecognized arguments: {' '.join(extras)}")
+        return namespace, extras
+
 
 #: The name the checks are called with; the parser puts the flag in front of the message instead.
 _NAME = "value"
@@ -65,6 +78,20 @@ non_negative_float = _typed(lambda name, v: check.positive(name, v, allow_zero=T
                             "a finite number >= 0")
 verbosity = _typed(lambda name, v: check.integer_in(name, v, 0, 2), _integer,
                    "an integer in [0, 2]")
+
+
+def one_of(kind: str, allowed: tuple[str, ...]) -> Callable[[str], str]:
+    """An argparse type: ``text``, lower-cased, if it is one of ``allowed`` (an unknown ``kind``
+    otherwise)."""
+
+    def convert(text: str) -> str:
+        if text.lower() not in allowed:
+            raise argparse.ArgumentTypeError(
+                f"unknown {kind} {text!r}; allowed: {', '.join(allowed)}")
+        return text.lower()
+
+    convert.__name__ = kind
+    return convert
 
 
 def env_id(text: str) -> str:

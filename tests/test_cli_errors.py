@@ -13,6 +13,9 @@ from drrac_gym.cli import main
 from drrac_gym.evaluation import available_cores
 
 SHIPPED = pretrained_path("sac_TwoLink-v1_darac")
+#: The install line of the missing-extra message: PyTorch's CPU build first, not PyPI's CUDA one.
+CPU_FIRST = ("pip install 'drrac-gym[train]' (without a GPU, first: pip install torch "
+             "--index-url https://download.pytorch.org/whl/cpu)")
 
 
 def run(*argv):
@@ -80,7 +83,7 @@ def test_a_zip_without_the_train_extra_names_the_pip_install(tmp_path, capsys, m
     assert evaluate(tmp_path, "--policy", SHIPPED) == 2
     line = one_line_error(capsys)
     assert "needs the 'train' extra (stable_baselines3 is not installed)" in line
-    assert line.endswith("pip install 'drrac-gym[train]'")
+    assert line.endswith(CPU_FIRST)
 
 
 def test_train_without_the_train_extra_names_the_pip_install(tmp_path, capsys, monkeypatch):
@@ -88,7 +91,7 @@ def test_train_without_the_train_extra_names_the_pip_install(tmp_path, capsys, m
     assert run("train", "--out", str(tmp_path), "--timesteps", "10") == 2
     line = one_line_error(capsys, "train")
     assert line == ("drrac-gym train: error: drrac-gym train needs the 'train' extra "
-                    "(stable_baselines3 is not installed): pip install 'drrac-gym[train]'")
+                    "(stable_baselines3 is not installed): " + CPU_FIRST)
 
 
 def test_workers_above_the_cores_are_capped_with_a_notice(tmp_path, capsys):

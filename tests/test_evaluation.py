@@ -116,10 +116,10 @@ def test_t_quantile():
     (["--env-kwargs", "foo=1"], "unknown env kwarg(s) 'foo' for drrac_gym/TwoLink-v0; allowed:"),
     (["--env-kwargs", "kp=-1"], "kp"),
     (["--algo", "XYZ"], "unknown algorithm 'XYZ'; allowed: A2C"),
-    (["--workers", "0"], "--workers must be an integer >= 1"),
+    (["--workers", "0"], "argument --workers: must be an integer >= 1, got 0"),
     (["--bogus"], "unrecognized arguments: --bogus"),
-    (["--episodes", "x"], "invalid int value"),
-    (["--video", "-1"], "--video must be an integer >= 0, got -1"),
+    (["--episodes", "x"], "argument --episodes: must be an integer >= 1, got 'x'"),
+    (["--video", "-1"], "argument --video: must be an integer >= 0, got -1"),
 ])
 def test_bad_input_one_line_exit_2(tmp_path, capsys, args, needle):
     try:

@@ -155,13 +155,17 @@ def test_every_env_has_hyperparameters_that_build_the_algorithm(algo):
     (["--algo", "ppo", "--demo", "detour"], "--demo needs a replay buffer"),
     (["--demo", "detour", "--n-envs", "2"], "--demo fills the replay buffer of one env"),
     (["--demo", "oracle"], "--demo: unknown baseline 'oracle'; allowed: goal, projected, detour"),
-    (["--demo", "detour", "--bc-steps", "-1"], "--bc-steps must be >= 0"),
-    (["--demo", "detour", "--demo-episodes", "0"], "--demo-episodes must be >= 1"),
-    (["--demo", "detour", "--demo-noise", "nan"], "--demo-noise must be >= 0"),
-    (["--demo", "detour", "--demo-margin", "-0.1"], "--demo-margin must be >= 0"),
+    (["--demo", "detour", "--bc-steps", "-1"], "argument --bc-steps: must be an integer >= 0, got -1"),
+    (["--demo", "detour", "--demo-episodes", "0"], "argument --demo-episodes: must be an integer >= 1, got 0"),
+    (["--demo", "detour", "--demo-noise", "nan"], "argument --demo-noise: must be a finite number >= 0, got nan"),
+    (["--demo", "detour", "--demo-margin", "-0.1"], "argument --demo-margin: must be a finite number >= 0, got -0.1"),
 ])
 def test_bad_input_is_one_line_naming_it(tmp_path, capsys, argv, match):
-    assert main([*argv, "--out", str(tmp_path)]) == 2
+    try:
+        code = main([*argv, "--out", str(tmp_path)])
+    except SystemExit as exc:  # a value the parser refuses
+        code = exc.code
+    assert code == 2
     err = capsys.readouterr().err
     assert match in err and err.count("\n") == 1
 
@@ -176,5 +180,5 @@ def test_missing_env_in_the_conf_file(tmp_path):
 def test_the_cli_train_command_is_this_code(tmp_path, capsys):
     from drrac_gym.cli import main as cli
 
-    assert cli(["train", "--algo", "dqn", "--out", str(tmp_path)]) == 2
-    assert "unknown algorithm" in capsys.readouterr().err
+    assert cli(["train", "--algo", "ppo", "--demo", "detour", "--out", str(tmp_path)]) == 2
+    assert "--demo needs a replay buffer" in capsys.readouterr().err

@@ -24,7 +24,7 @@ def run(*argv):
     (["--seeds", "x"], "--seeds: expected integers"),
     (["--seeds", "0"], "--seeds K must be >= 1"),
     (["--timesteps", "0"], "--timesteps"),
-    (["--eval-episodes", "abc"], "invalid int value"),
+    (["--eval-episodes", "abc"], "argument --eval-episodes: must be an integer >= 1, got 'abc'"),
     (["--curve-episodes", "5"], "--curve-episodes 5 is more than --eval-episodes 1"),
     (["--backend", "slurm"], "--backend: unknown 'slurm'"),
     (["--address", "localhost:6379"], "--address joins a Ray cluster: give --backend ray"),
