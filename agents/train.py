@@ -73,7 +73,6 @@ from drrac_gym.evaluation import (
     run_episode,
     summarize,
 )
-from drrac_gym.vector import SB3VecEnv
 from drrac_gym.wrappers import EpisodeMetrics
 
 #: rl-zoo3 keys this trainer understands besides the algorithm's own keyword arguments.
@@ -502,6 +501,8 @@ def _training_envs(env_id: str, env_kwargs: dict[str, Any], n_envs: int, seed: i
     on ``threads`` threads, None: the cores available) for more."""
     from stable_baselines3.common.env_util import make_vec_env  # the 'train' extra
     from stable_baselines3.common.vec_env import DummyVecEnv, VecMonitor
+
+    from drrac_gym.vector import SB3VecEnv  # an SB3 VecEnv: the 'train' extra
 
     if n_envs == 1:
         return make_vec_env(_make_env, n_envs=1, seed=seed, vec_env_cls=DummyVecEnv,

@@ -40,10 +40,9 @@ import gymnasium as gym
 import mujoco
 import numpy as np
 from tabulate import tabulate
+from workload import CONFIGS, SWITCH, TimedCall, Timer, Workload
 
 import drrac_gym  # noqa: F401 (registers the envs)
-
-from bench import CONFIGS, SWITCH, TimedCall, Timer, Workload
 
 CHUNKS = 5
 

@@ -58,10 +58,12 @@ import sys
 import time
 from collections.abc import Callable, Sequence
 
+import batched  # tables 3 and 4
 import gymnasium as gym
 import mujoco
 import numpy as np
 from tabulate import tabulate
+from workload import CONFIGS, SWITCH, Workload
 
 import drrac_gym  # noqa: F401 (registers the envs)
 from drrac_gym.control import ArmController
@@ -69,18 +71,6 @@ from drrac_gym.control.kernel import TICK
 from drrac_gym.envs.tick_loop import TickLoop
 
 CONTROLLERS = ("drrac", "darac", "rac")
-#: Env steps between switches of the commanded configuration.
-SWITCH = 25
-#: Start configuration A and target configuration B (rad) per env.
-CONFIGS: dict[str, tuple[tuple[float, ...], tuple[float, ...]]] = {
-    "drrac_gym/TwoLink-v0": ((0.3, 1.4), (1.0, 0.9)),
-    "drrac_gym/Puma560Position-v0": (
-        (-0.37, 1.70, -2.19, 0.3, 0.49, 0.37), (0.0, 1.45, -1.9, 0.3, 0.49, 0.37)),
-    "drrac_gym/Puma560Pose-v0": (
-        (-0.37, 1.70, -2.19, 0.3, 0.49, 0.37), (0.0, 1.45, -1.9, 0.6, 0.8, 0.1)),
-}
-
-
 def median_spread(values: Sequence[float]) -> tuple[float, float]:
     return statistics.median(values), 0.5 * (max(values) - min(values))
 
@@ -119,95 +109,6 @@ class BareLoop:
 
 
 # ---------------------------------------------------------------------------- env rollouts
-class Timer:
-    """Times a method of one env instance (an instance attribute shadowing it) until removed."""
-
-    def __init__(self, obj: object, name: str) -> None:
-        self.total, self.calls, self._obj, self._name = 0.0, 0, obj, name
-        inner = getattr(obj, name)
-
-        def timed(*args, **kwargs):
-            t0 = time.perf_counter()
-            out = inner(*args, **kwargs)
-            self.total += time.perf_counter() - t0
-            self.calls += 1
-            return out
-
-        setattr(obj, name, timed)
-
-    def remove(self) -> None:
-        delattr(self._obj, self._name)
-
-
-class Workload:
-    """An env under the A/B target workload of the module docstring, stepped in chunks."""
-
-    def __init__(self, env_id: str, controller: str, **env_kwargs) -> None:
-        self.env = gym.make(env_id, controller=controller, **env_kwargs)
-        self.base = base = self.env.unwrapped
-        qa, qb = (np.asarray(q, dtype=float) for q in CONFIGS[env_id])
-        self.actions = []
-        for q in (qb, qa):
-            base.reset(options={"q0": q})
-            self.actions.append(base.action_from_target(base.controller.measure()[0]))
-        self.options = {"q0": qa}
-        self.env.reset(seed=0, options=self.options)
-        self.t, self.failures, self.min_sigma = 0, 0, np.inf
-
-    def run(self, steps: int) -> float:
-        """Wall s spent in ``env.step`` over ``steps`` steps (resets are not timed)."""
-        wall = 0.0
-        for _ in range(steps):
-            action = self.actions[(self.t // SWITCH) % 2]
-            t0 = time.perf_counter()
-            _, _, terminated, truncated, info = self.env.step(action)
-            wall += time.perf_counter() - t0
-            self.t += 1
-            self.failures += info["numerical_failure"]
-            sigma_min = info["ticks"]["sigma_min"][info["ticks"].get("valid", slice(None))]
-            if sigma_min.size:
-                self.min_sigma = min(self.min_sigma, float(sigma_min.min()))
-            if terminated or truncated:
-                self.env.reset(options=self.options)
-                self.t = 0
-        return wall
-
-    def run_timed(self, steps: int, timers: dict[str, float]) -> float:
-        """:meth:`run`, adding to ``timers`` the time spent in the controller's ``command_batch``
-        (law) and ``physics`` (computed torque + physics + measurement), or, where the step's
-        ticks run compiled, in that one call (law + computed torque + physics + measurement)."""
-        loop = self.base.tick_loop
-        if loop.compiled_law:
-            run, *settings = loop._native
-            step = TimedCall(run)
-            loop._native = (step, *settings)
-            wall = self.run(steps)
-            loop._native = (run, *settings)
-            timers["loop"] += step.total
-            return wall
-        ctl = self.base.controller
-        law, physics = Timer(ctl, "command_batch"), Timer(ctl, "physics")
-        wall = self.run(steps)
-        law.remove()
-        physics.remove()
-        timers["law"] += law.total
-        timers["loop"] += physics.total
-        return wall
-
-
-class TimedCall:
-    """``fn`` with the time spent in it added up in ``total``."""
-
-    def __init__(self, fn: Callable[..., object]) -> None:
-        self.fn, self.total = fn, 0.0
-
-    def __call__(self, *args: object, **kwargs: object) -> object:
-        t0 = time.perf_counter()
-        out = self.fn(*args, **kwargs)
-        self.total += time.perf_counter() - t0
-        return out
-
-
 #: Chunks per repetition: env and bare loop alternate at this grain.
 CHUNKS = 10
 
@@ -427,8 +328,6 @@ def machine() -> str:
 
 
 def main(argv: Sequence[str] | None = None) -> None:
-    import batched  # tables 3 and 4 (it imports this module's workload)
-
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--reps", type=int, default=5, help="repetitions (median, spread)")
     parser.add_argument("--steps", type=int, default=300, help="env steps per repetition")

@@ -6,22 +6,19 @@ import argparse
 import sys
 from collections.abc import Sequence
 
-from drrac_gym.gl import headless_gl_default
-
-headless_gl_default()  # before MuJoCo is imported
-
-from drrac_gym import __version__  # noqa: E402
-from drrac_gym import cli_types as arg  # noqa: E402
-from drrac_gym.agents import hyperparams_path  # noqa: E402
-from drrac_gym.agents.arguments import TRAINABLE_ALGOS, add_arguments  # noqa: E402
-from drrac_gym.agents.train import run as train  # noqa: E402
-from drrac_gym.baselines import BASELINES  # noqa: E402
-from drrac_gym.envs import ENV_SPECS  # noqa: E402
-from drrac_gym.envs.arm_env import CONTROLLERS  # noqa: E402
-from drrac_gym.evaluation import run_cli as evaluate, shipped_policies  # noqa: E402
-from drrac_gym.reproduce import reproduce  # noqa: E402
-from drrac_gym.sweep.command import add_arguments as add_sweep_arguments  # noqa: E402
-from drrac_gym.sweep.command import run_cli as sweep  # noqa: E402
+from drrac_gym import __version__
+from drrac_gym import cli_types as arg
+from drrac_gym.agents import hyperparams_path
+from drrac_gym.agents.arguments import TRAINABLE_ALGOS, add_arguments
+from drrac_gym.agents.train import run as train
+from drrac_gym.baselines import BASELINES
+from drrac_gym.envs import ENV_SPECS
+from drrac_gym.envs.arm_env import CONTROLLERS
+from drrac_gym.evaluation import run_cli as evaluate
+from drrac_gym.evaluation import shipped_policies
+from drrac_gym.reproduce import reproduce
+from drrac_gym.sweep.command import add_arguments as add_sweep_arguments
+from drrac_gym.sweep.command import run_cli as sweep
 
 #: What ``drrac-gym --help`` says first.
 DESCRIPTION = ("Singularity-robust resolved-acceleration control (DARAC, DRRAC) on MuJoCo arms: "
