@@ -30,7 +30,10 @@ from collections.abc import Iterator
 from contextlib import contextmanager
 from typing import Any
 
+import gymnasium as gym
 import numpy as np
+
+from drrac_gym.baselines import make_baseline
 
 
 def rollout_demonstrations(env: Any, policy: Any, episodes: int, noise: float, seed: int,
@@ -116,7 +119,7 @@ class BehaviourCloning:
         self.stochastic = hasattr(model.actor, "get_action_dist_params")
 
     def _batch(self) -> tuple[Any, Any]:
-        import torch
+        import torch  # the 'train' extra
 
         idx = self.rng.integers(len(self.demos["reward"]), size=self.batch_size)
         obs = self.demos["obs"][idx]
@@ -135,13 +138,13 @@ class BehaviourCloning:
         return ((actor(obs) - actions) ** 2).sum(dim=1)
 
     def _q(self, obs: Any, actions: Any) -> Any:
-        import torch
+        import torch  # the 'train' extra
 
         return torch.cat(self.model.critic(obs, actions), dim=1).min(dim=1).values
 
     def step(self, q_filter: bool = False) -> float:
         """One minibatch update; returns its loss (mean over the counted samples)."""
-        import torch
+        import torch  # the 'train' extra
 
         obs, actions = self._batch()
         self.model.policy.set_training_mode(True)
@@ -161,7 +164,7 @@ class BehaviourCloning:
 
     def sync_target(self) -> None:
         """TD3: copy the actor to its target network (after cloning outside training)."""
-        from stable_baselines3.common.utils import polyak_update
+        from stable_baselines3.common.utils import polyak_update  # the 'train' extra
 
         if hasattr(self.model, "actor_target"):
             polyak_update(self.model.actor.parameters(), self.model.actor_target.parameters(), 1.0)
@@ -173,10 +176,7 @@ def make_demonstration_start(env_id: str, env_kwargs: dict[str, Any], baseline: 
     """The SB3 callback that runs steps 1–3 of the module docstring when training starts and,
     with ``bc_per_rollout`` > 0, that many Q-filtered cloning steps after every rollout (before
     the algorithm's own gradient steps)."""
-    import gymnasium as gym
-    from stable_baselines3.common.callbacks import BaseCallback
-
-    from drrac_gym.baselines import make_baseline
+    from stable_baselines3.common.callbacks import BaseCallback  # the 'train' extra
 
     class DemonstrationStart(BaseCallback):
         def _on_training_start(self) -> None:

@@ -73,6 +73,7 @@ from drrac_gym.evaluation import (
     run_episode,
     summarize,
 )
+from drrac_gym.evaluation.episode import gym_make
 from drrac_gym.wrappers import EpisodeMetrics
 
 #: rl-zoo3 keys this trainer understands besides the algorithm's own keyword arguments.
@@ -195,7 +196,7 @@ def make_eval_callback(env_id: str, env_kwargs: dict[str, Any], out_dir: str, ev
 
     class MetricsEvalCallback(BaseCallback):
         def _init_callback(self) -> None:
-            self.env = EpisodeMetrics(gym.make(env_id, **env_kwargs))
+            self.env = EpisodeMetrics(gym_make(env_id, **env_kwargs))
             self.last, self.best, self.best_timesteps, self.start = 0, -np.inf, None, time.time()
             self.csv_path = os.path.join(out_dir, "evaluations.csv")
             self.rows: list[dict[str, Any]] = []
@@ -380,7 +381,7 @@ def train(args: argparse.Namespace) -> dict[str, Any]:
         raise TrainingError("--env-kwargs: give the controller with --controller")
     env_kwargs = {"controller": args.controller, **env_kwargs}
     try:
-        gym.make(args.env, **env_kwargs).close()
+        gym_make(args.env, **env_kwargs).close()
     except (TypeError, ValueError) as err:
         raise TrainingError(f"--env-kwargs: {' '.join(str(err).split())}") from None
     overrides = parse_json_or_pairs("--hyperparams", args.hyperparams)
@@ -517,7 +518,7 @@ def _training_envs(env_id: str, env_kwargs: dict[str, Any], n_envs: int, seed: i
 
 def _make_env(env_id: str, **kwargs: Any) -> Any:
     """``gym.make`` (a module-level function, so that SB3 can pickle it)."""
-    return gym.make(env_id, **kwargs)
+    return gym_make(env_id, **kwargs)
 
 
 def _has_tensorboard() -> bool:

@@ -162,6 +162,21 @@ def finite_array(name: str, value: Any, shape: tuple[int, ...]) -> np.ndarray:
     return arr
 
 
+def finite_rows(name: str, value: Any, size: int) -> tuple[np.ndarray, bool]:
+    """``size`` finite numbers, or a batch of them: (size,) or (batch, size) → (batch, size)
+    floats, and whether one row was given."""
+    arr = np.asarray(value) if not isinstance(value, str) else np.asarray([])
+    if arr.ndim not in (1, 2) or arr.shape[-1] != size:
+        raise InvalidArgumentError(
+            f"{name} must have shape ({size},) or (batch, {size}), got shape {arr.shape}")
+    if arr.dtype.kind not in "iuf":
+        raise InvalidArgumentError(f"{name} must be numeric, got {arr.dtype} values")
+    arr = arr.astype(float)
+    if not np.all(np.isfinite(arr)):
+        raise InvalidArgumentError(f"{name} must be finite")
+    return arr.reshape(-1, size), arr.ndim == 1
+
+
 def sampling_ratio(period_name: str, period: float, step_name: str, step: float) -> int:
     """How many ``step`` fit in ``period``: ``period`` must be an integer multiple of ``step``,
     at most :data:`MAX_SUBSTEPS` times."""

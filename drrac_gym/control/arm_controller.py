@@ -27,6 +27,8 @@ from typing import Any, NamedTuple
 import mujoco
 import numpy as np
 
+from drrac_gym import validation as check
+
 from .arm_batch import TORQUE_HOLDS, BatchArmController, check_joint_motors, torque_limits
 from .laws import LawResult
 
@@ -98,9 +100,11 @@ class ArmController(BatchArmController):
 
     def command(self, target: np.ndarray) -> ControlOutput:
         """One control tick's q̈* towards ``target`` (state_dim,), base frame. Raises
+        ``ValueError`` naming ``target`` when it is not state_dim finite numbers, and
         ``np.linalg.LinAlgError`` when the Jacobian is not finite or its SVD fails."""
+        target = check.finite_vector("target", target, self.task_space.state_dim)
         self._gather_arm(0)
-        out = self.command_batch(np.asarray(target, dtype=float)[None])
+        out = self.command_batch(target[None])
         law = out.law
         if law.failed[0]:
             raise np.linalg.LinAlgError("SVD did not converge")

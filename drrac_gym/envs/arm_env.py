@@ -253,10 +253,8 @@ class ArmEnv(gym.Env):
         bit for the goal the step ran with.
         """
         size, p = self.task.target_size, self.position_dim
-        achieved = np.asarray(achieved_goal, dtype=float)
-        desired = np.asarray(desired_goal, dtype=float)
-        single = achieved.ndim == 1
-        achieved, desired = achieved.reshape(-1, size), desired.reshape(-1, size)
+        achieved, single = check.finite_rows("achieved_goal", achieved_goal, size)
+        desired = check.finite_rows("desired_goal", desired_goal, size)[0]
         infos = [info] if isinstance(info, dict) else list(info)
         if not (len(achieved) == len(desired) == len(infos)):
             raise InvalidArgumentError(

@@ -3,6 +3,7 @@
 
 from __future__ import annotations
 
+import warnings
 from collections.abc import Callable
 from typing import Any
 
@@ -10,6 +11,18 @@ import gymnasium as gym
 import numpy as np
 
 from drrac_gym.wrappers import EpisodeMetrics
+
+#: Gymnasium's note at ``gym.make`` that a ``-v0`` id has a ``-v1``. The v0 envs are the paper's
+#: idealised setting, kept on purpose (DESIGN.md, "Versions"): where the lab makes one, the note
+#: is left out.
+V0_NOTE = r"The environment drrac_gym/\w+-v0 is out of date"
+
+
+def gym_make(env_id: str, **kwargs: Any) -> Any:
+    """``gym.make(env_id, **kwargs)`` without Gymnasium's :data:`V0_NOTE` warning."""
+    with warnings.catch_warnings():
+        warnings.filterwarnings("ignore", message=V0_NOTE, category=DeprecationWarning)
+        return gym.make(env_id, **kwargs)
 
 
 def make_env(env_id: str, env_kwargs: dict[str, Any], controller: str,
@@ -19,7 +32,7 @@ def make_env(env_id: str, env_kwargs: dict[str, Any], controller: str,
     kwargs = dict(env_kwargs)
     if max_steps is not None:
         kwargs["max_episode_steps"] = max_steps
-    return EpisodeMetrics(gym.make(env_id, controller=controller, **kwargs))
+    return EpisodeMetrics(gym_make(env_id, controller=controller, **kwargs))
 
 
 def run_episode(env: Any, policy: Any, seed: int,

@@ -3,10 +3,18 @@
 from __future__ import annotations
 
 import argparse
+import os
 import sys
+from pathlib import Path
 from typing import Any
 
 from drrac_gym import cli_types as arg
+from drrac_gym.errors import DrracGymError, InvalidArgumentError
+from drrac_gym.evaluation import parse_env_kwargs
+from drrac_gym.sweep.driver import resolve_env_id, sweep
+from drrac_gym.sweep.publish import BEGIN, END, readme_section, ship_median_seeds, update_readme
+from drrac_gym.sweep.report import aggregate
+from drrac_gym.sweep.spec import SweepConfig, parse_seeds
 
 __all__ = ["add_arguments", "config_from_args", "run_cli"]
 
@@ -70,10 +78,6 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
 
 def config_from_args(args: argparse.Namespace) -> Any:
     """The :class:`~drrac_gym.sweep.spec.SweepConfig` of the parsed arguments."""
-    from drrac_gym.evaluation import parse_env_kwargs
-    from drrac_gym.sweep.driver import resolve_env_id
-    from drrac_gym.sweep.spec import SweepConfig, parse_seeds
-
     timesteps = args.timesteps
     episodes = args.eval_episodes
     return SweepConfig(
@@ -91,14 +95,8 @@ def config_from_args(args: argparse.Namespace) -> Any:
 def run_cli(args: argparse.Namespace) -> int:
     """``drrac-gym sweep``: bad input is one line on stderr with exit code 2; exit code 1 if a
     run failed (the others ran; see runs.csv), else 0."""
-    from drrac_gym.errors import DrracGymError
-    from drrac_gym.sweep.driver import sweep
-    from drrac_gym.sweep.report import aggregate
-
     try:
         if args.aggregate_only:
-            import os
-
             if not os.path.isdir(os.path.join(args.out, "runs")):
                 print(f"drrac-gym sweep: error: --aggregate-only: no runs folder in {args.out!r}",
                       file=sys.stderr)
@@ -123,12 +121,6 @@ def run_cli(args: argparse.Namespace) -> int:
 
 def _check_publish(args: argparse.Namespace) -> None:
     """Refuse a --readme without the markers or a --ship that is not a folder before any run."""
-    import os
-    from pathlib import Path
-
-    from drrac_gym.errors import InvalidArgumentError
-    from drrac_gym.sweep.publish import BEGIN, END
-
     if args.readme is not None:
         text = Path(args.readme).read_text() if os.path.isfile(args.readme) else ""
         if BEGIN not in text or END not in text:
@@ -139,8 +131,6 @@ def _check_publish(args: argparse.Namespace) -> None:
 
 
 def _publish(args: argparse.Namespace) -> list[str]:
-    from drrac_gym.sweep.publish import readme_section, ship_median_seeds, update_readme
-
     paths = []
     if args.readme is not None:
         update_readme(args.readme, readme_section(args.out))

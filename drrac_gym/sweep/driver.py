@@ -9,8 +9,16 @@ import sys
 from dataclasses import asdict
 from typing import Any
 
+import gymnasium as gym
+
+import drrac_gym
 from drrac_gym import validation as check
+from drrac_gym.agents.arguments import TRAINABLE_ALGOS
+from drrac_gym.agents.train import TrainingError, load_hyperparams
+from drrac_gym.baselines import BASELINES
+from drrac_gym.control import LAW_NAMES
 from drrac_gym.errors import MissingExtraError
+from drrac_gym.evaluation import EvaluationError, parse_env_kwargs
 from drrac_gym.sweep.backends import BACKENDS, require_ray, run_local, run_ray
 from drrac_gym.sweep.report import aggregate
 from drrac_gym.sweep.spec import (
@@ -30,10 +38,6 @@ __all__ = ["resolve_env_id", "sweep", "validate"]
 
 def resolve_env_id(name: str) -> str:
     """A registered env id, also from its name without the namespace (``TwoLink-v1``)."""
-    import gymnasium as gym
-
-    import drrac_gym
-
     for env_id in (name, f"drrac_gym/{name}"):
         if env_id in gym.registry:
             return env_id
@@ -43,13 +47,13 @@ def resolve_env_id(name: str) -> str:
 def _require_extras() -> None:
     """:class:`~drrac_gym.errors.MissingExtraError` unless the ``train`` extra (the runs) and
     rliable (the statistics, ``sweep`` extra) import."""
-    try:
+    try:  # the 'train' extra
         import stable_baselines3  # noqa: F401
         import torch  # noqa: F401
         import yaml  # noqa: F401
     except ImportError as err:
         raise MissingExtraError("train", "drrac-gym sweep", err.name) from None
-    try:
+    try:  # the 'sweep' extra
         import rliable  # noqa: F401
     except ImportError as err:
         raise MissingExtraError("sweep", "drrac-gym sweep", err.name) from None
@@ -61,14 +65,6 @@ def validate(config: SweepConfig) -> None:
     without the ``train`` or ``sweep`` extra. The hyperparameters of every (algorithm, env) are
     looked up in the shipped yml here, and every (env, controller) is built once with the env
     kwargs."""
-    import gymnasium as gym
-
-    from drrac_gym.agents.arguments import TRAINABLE_ALGOS
-    from drrac_gym.agents.train import TrainingError, load_hyperparams
-    from drrac_gym.baselines import BASELINES
-    from drrac_gym.control import LAW_NAMES
-    from drrac_gym.evaluation import EvaluationError, parse_env_kwargs
-
     _require_extras()
     for name, values, allowed in (("--controller", config.controllers, LAW_NAMES),
                                   ("--algo", config.algos, TRAINABLE_ALGOS),

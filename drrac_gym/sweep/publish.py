@@ -15,7 +15,10 @@ import shutil
 from collections.abc import Sequence
 from typing import Any
 
+from tabulate import tabulate
+
 from drrac_gym.errors import InvalidArgumentError
+from drrac_gym.evaluation import summarize
 from drrac_gym.sweep.report import median_seeds, sweep_cost
 from drrac_gym.sweep.spec import env_name
 from drrac_gym.sweep.store import collect
@@ -56,8 +59,6 @@ def readme_section(out: str) -> str:
     """The Markdown between :data:`BEGIN` and :data:`END`: per env, IQM [95 % interval] of
     :data:`SHOWN` per controller × policy, and per learned cell its :func:`verdict` against each
     scripted baseline on :data:`COMPARED`, with the probability of improvement."""
-    from tabulate import tabulate
-
     with open(os.path.join(out, "aggregate.json")) as f:
         rows = json.load(f)
     with open(os.path.join(out, "improvement.json")) as f:
@@ -108,8 +109,6 @@ def update_readme(path: str, section: str) -> None:
 def _evaluation(run: dict[str, Any]) -> dict[str, Any]:
     """A manifest's ``evaluation`` (as ``drrac-gym train --final-eval-episodes`` writes it) from
     the sweep's held-out episodes of ``run``."""
-    from drrac_gym.evaluation import summarize
-
     spec = run["spec"]
     rows = [{**e, "env": spec["env"], "controller": spec["controller"]} for e in run["episodes"]]
     stats = summarize(rows)["summary"]

@@ -17,11 +17,18 @@ from collections.abc import Sequence
 from typing import Any, NamedTuple
 
 import numpy as np
+from tabulate import tabulate
 
 from drrac_gym.errors import MissingExtraError
 from drrac_gym.sweep.figures import write_figures
 from drrac_gym.sweep.spec import env_name
-from drrac_gym.sweep.stats import AGGREGATE_METRICS, aggregate_rows, improvement_rows
+from drrac_gym.sweep.stats import (
+    AGGREGATE_METRICS,
+    aggregate_rows,
+    cells,
+    episode_matrix,
+    improvement_rows,
+)
 from drrac_gym.sweep.store import collect, write_runs_csv
 
 __all__ = ["SweepCost", "aggregate", "markdown", "median_seeds", "sweep_cost"]
@@ -34,7 +41,6 @@ def _interval(low: float | None, high: float | None) -> str:
 class SweepCost(NamedTuple):
     """What a sweep's stored runs cost: finished and failed results, training runs among the
     finished, training steps, and run hours (the sum of the runs' wall times, each on one CPU)."""
-
     ok: list[dict[str, Any]]
     failed: list[dict[str, Any]]
     learned: int
@@ -69,8 +75,6 @@ def median_seeds(results: Sequence[dict[str, Any]], metric: str = "return",
     median of the cell's (the lower of the two middle ones for an even count): ``env``,
     ``controller``, ``policy``, ``seed``, ``score``, ``folder`` — the policy to ship as the
     cell's typical one."""
-    from drrac_gym.sweep.stats import cells, episode_matrix
-
     out = []
     for (env, controller, policy), runs in cells(results).items():
         if runs[0]["spec"].get("algo") is None:
@@ -91,8 +95,6 @@ def markdown(rows: Sequence[dict[str, Any]], improvements: Sequence[dict[str, An
              metrics: Sequence[str] = AGGREGATE_METRICS) -> str:
     """``aggregate.md``: per env, a controller × policy table of IQM [95 % interval] per metric,
     and the probability of improvement of each learned policy over each scripted baseline."""
-    from tabulate import tabulate
-
     lines = ["# Sweep results", "",
              ("Per cell: IQM of the per-seed scores (mean over the held-out episodes) with its "
              "stratified-bootstrap 95 % interval over the seeds; scripted baselines: one "
@@ -139,7 +141,7 @@ def aggregate(out: str, reps: int = 2000, seed: int = 0, figures: bool = True) -
     """Regenerate ``runs.csv``, ``aggregate.json``, ``improvement.json``, ``aggregate.md`` and
     (``figures``) the PNGs in ``out`` from ``out/runs`` alone; ``reps`` bootstrap replications,
     bootstrap generator seeded with ``seed``. Returns the paths written."""
-    try:
+    try:  # the 'sweep' extra
         import rliable  # noqa: F401
     except ImportError as err:
         raise MissingExtraError("sweep", "the sweep statistics", err.name) from None

@@ -22,6 +22,9 @@ import time
 import traceback
 from typing import Any
 
+from drrac_gym.agents.arguments import add_arguments
+from drrac_gym.agents.train import train
+from drrac_gym.evaluation import EvalConfig, evaluate
 from drrac_gym.sweep.spec import RunSpec
 
 __all__ = ["KEPT_FILES", "execute", "failed_payload", "train_namespace"]
@@ -36,8 +39,6 @@ def train_namespace(spec: RunSpec, out: str) -> argparse.Namespace:
     every ``eval_freq`` timesteps on the first ``curve_episodes`` held-out seeds; the final model
     kept (``--keep final``), no checkpoints, no final evaluation in the manifest (the sweep's own
     follows), no progress bar, one torch thread and one physics thread."""
-    from drrac_gym.agents.arguments import add_arguments
-
     parser = argparse.ArgumentParser()
     add_arguments(parser)
     args = parser.parse_args([])
@@ -56,8 +57,6 @@ def train_namespace(spec: RunSpec, out: str) -> argparse.Namespace:
 
 def _evaluate(spec: RunSpec, policy: str) -> list[dict[str, Any]]:
     """The held-out episode rows of ``policy`` (a baseline name or ``LABEL=ALGO:path.zip``)."""
-    from drrac_gym.evaluation import EvalConfig, evaluate
-
     config = EvalConfig(env_id=spec.env, controllers=(spec.controller,), policies=(policy,),
                         episodes=spec.eval_episodes, seed=spec.eval_seed,
                         env_kwargs=dict(spec.env_kwargs))
@@ -65,8 +64,6 @@ def _evaluate(spec: RunSpec, policy: str) -> list[dict[str, Any]]:
 
 
 def _train_and_evaluate(spec: RunSpec, folder: str) -> tuple[list[dict[str, Any]], int]:
-    from drrac_gym.agents.train import train
-
     manifest = train(train_namespace(spec, folder))
     model = os.path.join(folder, "model.zip")
     return _evaluate(spec, f"{spec.algo}={spec.algo}:{model}"), int(manifest["timesteps"])
@@ -82,7 +79,7 @@ def execute(spec: RunSpec) -> dict[str, Any]:
     ``"failed"``), ``error`` (one line, or None), ``traceback``, ``wall_s`` (s, the whole run),
     ``timesteps`` (trained, None for a baseline), ``episodes`` (one row per held-out episode:
     seed, return and every metric), ``host`` and ``files`` (name -> bytes, training runs)."""
-    import torch
+    import torch  # the 'train' extra
 
     torch.set_num_threads(1)
     start = time.time()

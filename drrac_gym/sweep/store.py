@@ -13,6 +13,7 @@ from typing import Any
 
 import numpy as np
 
+from drrac_gym.baselines import BASELINES
 from drrac_gym.metrics import METRIC_NAMES
 from drrac_gym.sweep.spec import RESULT_FILE, RunSpec, run_dir
 
@@ -56,8 +57,6 @@ def store_payload(out: str, spec: RunSpec, payload: dict[str, Any]) -> str:
 
 
 def _order(result: dict[str, Any]) -> tuple:
-    from drrac_gym.baselines import BASELINES
-
     spec = result["spec"]
     learned = spec.get("algo") is not None
     policy = spec.get("algo") or spec.get("baseline")
