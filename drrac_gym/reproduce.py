@@ -21,6 +21,7 @@ from dataclasses import asdict, dataclass, field, replace
 from typing import Any
 
 import numpy as np
+from tabulate import tabulate
 
 from drrac_gym import figures
 from drrac_gym.control import SINGULAR_BAND
@@ -39,7 +40,7 @@ from drrac_gym.scenarios import (
     ScenarioRun,
     run_scenario,
 )
-from drrac_gym.video import COMPARED
+from drrac_gym.video import COMPARED, MIN_DURATION, check_available, record_scenario
 
 #: Time after which the two-link tip has settled onto the boundary under both laws (s).
 SETTLED_AFTER = 0.5
@@ -124,8 +125,6 @@ def _claim(scenario: str, claim: str, quantity: str, values: dict[str, float], c
 
 
 def _table(title: str, rows: list[tuple], headers: tuple[str, ...]) -> str:
-    from tabulate import tabulate
-
     return f"{title}:\n" + tabulate(rows, headers=headers, floatfmt=".4g")
 
 
@@ -489,8 +488,6 @@ def write_claims(claims: list[Claim], out_dir: str) -> None:
 
 def claims_table(claims: list[Claim], fmt: str = "simple") -> str:
     """The claims as a table (``tabulate`` format ``fmt``; Markdown formats escape ``|``)."""
-    from tabulate import tabulate
-
     value = lambda x: "–" if x is None else f"{x:.4g}"
     cell = (lambda text: text.replace("|", "\\|")) if fmt in ("github", "pipe") else str
     rows = [(c.scenario, cell(c.claim), cell(c.quantity), value(c.darac), value(c.drrac),
@@ -504,8 +501,6 @@ def record_videos(group: Group, out_dir: str, quick: bool = False) -> list[str]:
     laws with the env's defaults (not the beyond-paper variants) for at least
     :data:`~drrac_gym.video.MIN_DURATION`: DARAC and DRRAC side by side
     (:func:`drrac_gym.video.record_scenario`), as long as the group's runs."""
-    from drrac_gym.video import MIN_DURATION, record_scenario
-
     plain = {spec.scenario.name: spec for spec in group.specs
              if not spec.env_kwargs and not spec.label and spec.controller in COMPARED}
     paths = []
@@ -531,8 +526,6 @@ def reproduce(out_dir: str, quick: bool = False, only: list[str] | None = None,
               f"{', '.join(GROUPS)}", file=sys.stderr)
         return 2
     if video:
-        from drrac_gym.video import check_available
-
         try:
             check_available()
         except ImportError as err:

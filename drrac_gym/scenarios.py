@@ -14,7 +14,9 @@ from typing import Any
 import gymnasium as gym
 import numpy as np
 
-from drrac_gym.metrics import concatenate_ticks
+from drrac_gym.control.rotations import mat_to_quat
+from drrac_gym.metrics import concatenate_ticks, episode_metrics
+from drrac_gym.robots.puma560 import QR, Puma560WristWorkspace, base_to_paper, fk, paper_to_base
 
 
 @dataclass(frozen=True)
@@ -122,9 +124,6 @@ def run_scenario(
 
 # ---------------------------------------------------------------------------- PUMA 560 (section 5)
 def _puma_scenarios() -> dict[str, Scenario]:
-    from drrac_gym.control.rotations import mat_to_quat
-    from drrac_gym.robots.puma560 import QR, fk, paper_to_base
-
     start = tuple(paper_to_base((-0.1, 0.2, 0.8)))
     branch = ("right", "up", "flip")
     # Experiment 1's target needs q1 = ±180° on the right arm, outside joint 1's ±160°: only the
@@ -227,9 +226,6 @@ PUMA_SCENARIOS: tuple[Scenario, ...] = (
 
 def puma_experiment_summary() -> list[str]:
     """One line of measured numbers per PUMA scenario and law (``python -m drrac_gym.scenarios``)."""
-    from drrac_gym.metrics import episode_metrics
-    from drrac_gym.robots.puma560 import Puma560WristWorkspace, base_to_paper
-
     ws, lines = Puma560WristWorkspace(), []
     for sc in PUMA_SCENARIOS:
         for law in ("darac", "drrac"):

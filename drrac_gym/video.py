@@ -18,16 +18,15 @@ import os
 import sys
 from collections.abc import Callable, Sequence
 from itertools import zip_longest
-from typing import TYPE_CHECKING, Any
+from typing import Any
 
+import gymnasium as gym
 import numpy as np
 
+from drrac_gym import scenarios
 from drrac_gym import validation as check
 from drrac_gym.errors import DrracGymError, InvalidArgumentError
-from drrac_gym.gl import headless_gl_default
-
-if TYPE_CHECKING:  # importing the scenarios imports MuJoCo, which fixes its GL backend
-    from drrac_gym.scenarios import Scenario
+from drrac_gym.scenarios import Scenario, scenario_steps
 
 #: The laws the paper compares: the panels of a scenario video, left to right, and the controllers
 #: of every reproduced scenario.
@@ -51,7 +50,7 @@ def check_available(suffix: str = ".mp4") -> None:
     """Raise ``ImportError`` (saying how to install them) if the packages that write ``suffix``
     files are missing: Pillow for GIF, imageio and imageio-ffmpeg for MP4."""
     try:
-        import PIL.Image  # noqa: F401
+        import PIL.Image  # noqa: F401  (the 'video' extra)
 
         if suffix != ".gif":
             import imageio.v2  # noqa: F401
@@ -78,7 +77,7 @@ class VideoWriter(contextlib.AbstractContextManager["VideoWriter"]):
         check_available(suffix)
         os.makedirs(os.path.dirname(os.path.abspath(path)), exist_ok=True)
         if self._gif is None:
-            import imageio.v2 as imageio
+            import imageio.v2 as imageio  # the 'video' extra
 
             self._mp4 = imageio.get_writer(path, fps=self.fps, codec="libx264", quality=7,
                                            pixelformat="yuv420p", macro_block_size=1,
@@ -102,7 +101,7 @@ class VideoWriter(contextlib.AbstractContextManager["VideoWriter"]):
             self._mp4.close()
             self._mp4 = None
         if self._gif:
-            from PIL import Image
+            from PIL import Image  # the 'video' extra
 
             # One palette for the whole GIF, from up to 16 frames spread over it: no flicker
             # between frames, and a smaller file.
@@ -120,7 +119,7 @@ class VideoWriter(contextlib.AbstractContextManager["VideoWriter"]):
 
 def annotate(frame: np.ndarray, text: str) -> np.ndarray:
     """``frame`` with ``text`` in its top-left corner, white on a dark box."""
-    from PIL import Image, ImageDraw, ImageFont
+    from PIL import Image, ImageDraw, ImageFont  # the 'video' extra
 
     image = Image.fromarray(frame)
     size = max(10, frame.shape[0] // 22)
@@ -158,8 +157,6 @@ def side_by_side(frames: Sequence[np.ndarray], gap: int = 4) -> np.ndarray:
 def frame_ticks(scenario: Scenario, fps: float, speed: float) -> tuple[int, float]:
     """Control ticks per video frame for ``speed`` × real time at about ``fps``, and the exact
     fps that keeps the speed (frames are whole env steps)."""
-    import gymnasium as gym
-
     probe = gym.make(scenario.env_id, **scenario.env_kwargs)
     period = probe.unwrapped.control_period
     probe.close()
@@ -181,8 +178,6 @@ def record_scenario(
     fixed target the trajectory does not depend on how ticks are grouped into steps, so it is the
     run of :func:`~drrac_gym.scenarios.run_scenario`. A run that ends early (numerical failure)
     holds its last frame. Returns the number of frames written."""
-    from drrac_gym.scenarios import scenario_steps
-
     if speed is None:
         speed = PLAYBACK_SPEED.get(scenario.env_id, 1.0)
     speed = check.positive("speed", speed)
@@ -209,9 +204,6 @@ def record_scenario(
 def main(argv: Sequence[str] | None = None) -> int:
     """``python -m drrac_gym.video SCENARIO OUT``: one scenario, DARAC and DRRAC side by side.
     A bad value is one line on stderr and exit code 2."""
-    headless_gl_default()
-    from drrac_gym import scenarios
-
     known = {s.name: s for s in (scenarios.TWO_LINK_OUTSIDE, scenarios.TWO_LINK_SINGULAR,
                                  *scenarios.PUMA_SCENARIOS)}
     parser = argparse.ArgumentParser(prog="python -m drrac_gym.video", description=main.__doc__)

@@ -24,7 +24,7 @@ def require_ray(what: str = "--backend ray") -> Any:
     """The ``ray`` module; :class:`~drrac_gym.errors.MissingExtraError` naming the ``sweep``
     extra if it is not installed."""
     try:
-        import ray
+        import ray  # the 'sweep' extra
     except ImportError as err:
         raise MissingExtraError("sweep", what, err.name) from None
     return ray

@@ -61,7 +61,7 @@ def _seeded(seed: int) -> Iterator[None]:
 
 def _interval(scores: Any, func: Callable[..., np.ndarray], reps: int, seed: int) -> np.ndarray:
     """The 95 % percentile interval (2 × k) of ``func`` by rliable's stratified bootstrap."""
-    from rliable import library as rly
+    from rliable import library as rly  # the 'sweep' extra
 
     with _seeded(seed):
         _, intervals = rly.get_interval_estimates({"x": scores}, func, reps=reps,
@@ -70,7 +70,7 @@ def _interval(scores: Any, func: Callable[..., np.ndarray], reps: int, seed: int
 
 
 def _aggregates(scores: np.ndarray) -> np.ndarray:
-    from rliable import metrics
+    from rliable import metrics  # the 'sweep' extra
 
     return np.array([metrics.aggregate_iqm(scores), metrics.aggregate_mean(scores),
                      metrics.aggregate_median(scores)])
@@ -118,7 +118,7 @@ def aggregate_rows(results: Sequence[dict[str, Any]], metrics: Sequence[str] = A
     scripted), ``metric``, ``n_seeds``, ``n_episodes``, ``iqm``, ``mean``, ``median``,
     ``ci_low`` / ``ci_high`` (95 % interval of the IQM), ``mean_ci_*``, ``median_ci_*`` and
     ``ci_over`` (see the module docstring)."""
-    from rliable import metrics as rl_metrics
+    from rliable import metrics as rl_metrics  # the 'sweep' extra
 
     rows = []
     for key, runs in cells(results).items():
@@ -158,7 +158,7 @@ def improvement_rows(results: Sequence[dict[str, Any]], metrics: Sequence[str] =
     and controller, per metric: ``env``, ``controller``, ``policy``, ``baseline``, ``metric``,
     ``better`` (``"higher"``/``"lower"``), ``n_seeds``, ``n_episodes``, ``probability``,
     ``ci_low``, ``ci_high``."""
-    from rliable import metrics as rl_metrics
+    from rliable import metrics as rl_metrics  # the 'sweep' extra
 
     by_cell = cells(results)
     rows = []
@@ -179,7 +179,7 @@ def improvement_rows(results: Sequence[dict[str, Any]], metrics: Sequence[str] =
                 ci = None
                 if len(runs) > 1:
                     with _seeded(seed):
-                        from rliable import library as rly
+                        from rliable import library as rly  # the 'sweep' extra
 
                         _, cis = rly.get_interval_estimates(
                             {"x": [sign * x, sign * y]},
@@ -201,7 +201,7 @@ def learning_curve(curves: Sequence[dict[int, float]], reps: int = 2000, seed: i
     interval per timestep (rliable's stratified bootstrap of an (n_runs × 1 × T) matrix; None
     with one run). ``curves``: per run, timesteps -> value. Returns (timesteps (T,), IQM (T,),
     interval (2 × T) or None)."""
-    from rliable import metrics as rl_metrics
+    from rliable import metrics as rl_metrics  # the 'sweep' extra
 
     steps = sorted(set.intersection(*(set(c) for c in curves))) if curves else []
     if not steps:
@@ -232,7 +232,7 @@ def performance_profile(matrices: dict[str, np.ndarray], taus: np.ndarray, reps:
     """Score distributions (fraction of run × episode values above each τ) of each policy's
     (n_runs × E) per-episode matrix, with 95 % bands (``rliable.library.
     create_performance_profile``: runs resampled within each episode)."""
-    from rliable import library as rly
+    from rliable import library as rly  # the 'sweep' extra
 
     with _seeded(seed):
         return rly.create_performance_profile(matrices, taus, reps=reps,
