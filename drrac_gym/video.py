@@ -53,7 +53,7 @@ def check_available(suffix: str = ".mp4") -> None:
         import PIL.Image  # noqa: F401  (the 'video' extra)
 
         if suffix != ".gif":
-            import imageio.v2  # noqa: F401
+            import imageio.v2  # noqa: F401  (the 'video' extra)
             import imageio_ffmpeg  # noqa: F401
     except ImportError as err:
         raise ImportError(f"{_EXTRA_HINT} ({err})") from err

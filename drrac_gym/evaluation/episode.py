@@ -15,7 +15,7 @@ from drrac_gym.wrappers import EpisodeMetrics
 #: Gymnasium's note at ``gym.make`` that a ``-v0`` id has a ``-v1``. The v0 envs are the paper's
 #: idealised setting, kept on purpose (DESIGN.md, "Versions"): where the lab makes one, the note
 #: is left out.
-V0_NOTE = r"The environment drrac_gym/\w+-v0 is out of date"
+V0_NOTE = r".*The environment drrac_gym/\w+-v0 is out of date"
 
 
 def gym_make(env_id: str, **kwargs: Any) -> Any:
