@@ -85,6 +85,21 @@ def non_negative_int(name: str, value: Any) -> int:
     return _integer_at_least(name, value, 0)
 
 
+def integer_in(name: str, value: Any, low: int, high: int) -> int:
+    """An integer in ``[low, high]``."""
+    value = _integer_at_least(name, value, low)
+    if value > high:
+        raise InvalidArgumentError(f"{name} must be an integer in [{low}, {high}], got {value!r}")
+    return value
+
+
+def frequency(name: str, value: Any) -> int:
+    """Timesteps between two events (evaluations, checkpoints): an integer >= 0, 0 for none."""
+    if isinstance(value, (int, np.integer)) and not isinstance(value, bool) and value < 0:
+        raise InvalidArgumentError(f"{name} must be an integer >= 0 (0: none), got {value!r}")
+    return non_negative_int(name, value)
+
+
 def _integer_at_least(name: str, value: Any, low: int) -> int:
     if isinstance(value, bool) or not isinstance(value, (int, np.integer)):
         raise ArgumentTypeError(
@@ -145,6 +160,21 @@ def finite_array(name: str, value: Any, shape: tuple[int, ...]) -> np.ndarray:
     if not np.all(np.isfinite(arr)):
         raise InvalidArgumentError(f"{name} must be finite, got {arr.tolist()}")
     return arr
+
+
+def finite_rows(name: str, value: Any, size: int) -> tuple[np.ndarray, bool]:
+    """``size`` finite numbers, or a batch of them: (size,) or (batch, size) → (batch, size)
+    floats, and whether one row was given."""
+    arr = np.asarray(value) if not isinstance(value, str) else np.asarray([])
+    if arr.ndim not in (1, 2) or arr.shape[-1] != size:
+        raise InvalidArgumentError(
+            f"{name} must have shape ({size},) or (batch, {size}), got shape {arr.shape}")
+    if arr.dtype.kind not in "iuf":
+        raise InvalidArgumentError(f"{name} must be numeric, got {arr.dtype} values")
+    arr = arr.astype(float)
+    if not np.all(np.isfinite(arr)):
+        raise InvalidArgumentError(f"{name} must be finite")
+    return arr.reshape(-1, size), arr.ndim == 1
 
 
 def sampling_ratio(period_name: str, period: float, step_name: str, step: float) -> int:

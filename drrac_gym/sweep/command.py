@@ -3,8 +3,18 @@
 from __future__ import annotations
 
 import argparse
+import os
 import sys
+from pathlib import Path
 from typing import Any
+
+from drrac_gym import cli_types as arg
+from drrac_gym.errors import DrracGymError, InvalidArgumentError
+from drrac_gym.evaluation import parse_env_kwargs
+from drrac_gym.sweep.driver import resolve_env_id, sweep
+from drrac_gym.sweep.publish import BEGIN, END, readme_section, ship_median_seeds, update_readme
+from drrac_gym.sweep.report import aggregate
+from drrac_gym.sweep.spec import SweepConfig, parse_seeds
 
 __all__ = ["add_arguments", "config_from_args", "run_cli"]
 
@@ -20,19 +30,19 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
                         help="algorithms trained: ppo, sac, td3 (default ppo)")
     parser.add_argument("--seeds", nargs="+", default=["5"], metavar="K",
                         help="training seeds: K (0 … K-1), a list, or ranges A-B (default 5)")
-    parser.add_argument("--timesteps", type=lambda v: int(float(v)), default=100_000,
+    parser.add_argument("--timesteps", type=arg.positive_int, default=100_000,
                         help="training timesteps per run (default 1e5)")
-    parser.add_argument("--eval-episodes", type=int, default=100,
+    parser.add_argument("--eval-episodes", type=arg.positive_int, default=100,
                         help="held-out evaluation episodes per run (default 100)")
-    parser.add_argument("--eval-seed", type=int, default=100_000,
+    parser.add_argument("--eval-seed", type=arg.non_negative_int, default=100_000,
                         help="held-out episode i uses reset seed EVAL_SEED + i (default 100000)")
-    parser.add_argument("--eval-freq", type=lambda v: int(float(v)), default=None,
-                        help="timesteps between learning-curve evaluations (default: a tenth of "
-                        "--timesteps)")
-    parser.add_argument("--curve-episodes", type=int, default=None,
+    parser.add_argument("--eval-freq", type=arg.frequency, default=None,
+                        help="timesteps between learning-curve evaluations (0: none; default: a "
+                        "tenth of --timesteps)")
+    parser.add_argument("--curve-episodes", type=arg.positive_int, default=None,
                         help="episodes per learning-curve evaluation: the first held-out ones "
                         "(default: 10, at most --eval-episodes)")
-    parser.add_argument("--n-envs", type=int, default=16,
+    parser.add_argument("--n-envs", type=arg.positive_int, default=16,
                         help="envs PPO steps together in the batched vector env (default 16; "
                         "SAC and TD3 use one)")
     parser.add_argument("--hyperparams", nargs="*", default=[], metavar="K=V",
@@ -47,12 +57,13 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
     parser.add_argument("--address", default=None,
                         help="Ray cluster to join (e.g. HEAD:6379, or auto); default: a local "
                         "Ray instance")
-    parser.add_argument("--workers", type=int, default=None,
+    parser.add_argument("--workers", type=arg.positive_int, default=None,
                         help="local: processes (default 1, in this process); ray: runs in flight "
                         "(default: as many as there are CPUs)")
-    parser.add_argument("--reps", type=int, default=2000,
+    parser.add_argument("--reps", type=arg.positive_int, default=2000,
                         help="bootstrap replications of the intervals (default 2000)")
-    parser.add_argument("--out", default="out/sweep", help="output directory")
+    parser.add_argument("--out", default="out/sweep", type=arg.output_folder,
+                        help="output directory")
     parser.add_argument("--aggregate-only", action="store_true",
                         help="only regenerate runs.csv, aggregate.json/md and the figures from "
                         "OUT/runs")
@@ -67,10 +78,6 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
 
 def config_from_args(args: argparse.Namespace) -> Any:
     """The :class:`~drrac_gym.sweep.spec.SweepConfig` of the parsed arguments."""
-    from drrac_gym.evaluation import parse_env_kwargs
-    from drrac_gym.sweep.driver import resolve_env_id
-    from drrac_gym.sweep.spec import SweepConfig, parse_seeds
-
     timesteps = args.timesteps
     episodes = args.eval_episodes
     return SweepConfig(
@@ -88,14 +95,8 @@ def config_from_args(args: argparse.Namespace) -> Any:
 def run_cli(args: argparse.Namespace) -> int:
     """``drrac-gym sweep``: bad input is one line on stderr with exit code 2; exit code 1 if a
     run failed (the others ran; see runs.csv), else 0."""
-    from drrac_gym.errors import DrracGymError
-    from drrac_gym.sweep.driver import sweep
-    from drrac_gym.sweep.report import aggregate
-
     try:
         if args.aggregate_only:
-            import os
-
             if not os.path.isdir(os.path.join(args.out, "runs")):
                 print(f"drrac-gym sweep: error: --aggregate-only: no runs folder in {args.out!r}",
                       file=sys.stderr)
@@ -120,12 +121,6 @@ def run_cli(args: argparse.Namespace) -> int:
 
 def _check_publish(args: argparse.Namespace) -> None:
     """Refuse a --readme without the markers or a --ship that is not a folder before any run."""
-    import os
-    from pathlib import Path
-
-    from drrac_gym.errors import InvalidArgumentError
-    from drrac_gym.sweep.publish import BEGIN, END
-
     if args.readme is not None:
         text = Path(args.readme).read_text() if os.path.isfile(args.readme) else ""
         if BEGIN not in text or END not in text:
@@ -136,8 +131,6 @@ def _check_publish(args: argparse.Namespace) -> None:
 
 
 def _publish(args: argparse.Namespace) -> list[str]:
-    from drrac_gym.sweep.publish import readme_section, ship_median_seeds, update_readme
-
     paths = []
     if args.readme is not None:
         update_readme(args.readme, readme_section(args.out))
