@@ -40,9 +40,10 @@ import gymnasium as gym
 import mujoco
 import numpy as np
 from tabulate import tabulate
-from workload import CONFIGS, SWITCH, TimedCall, Timer, Workload
 
 import drrac_gym  # noqa: F401 (registers the envs)
+
+from workload import CONFIGS, SWITCH, TimedCall, Timer, Workload, timed_compiled_step
 
 CHUNKS = 5
 
@@ -133,21 +134,20 @@ def split_row(env_id: str, n: int, steps: int) -> list[str]:
     venv, ctl = batched.env, batched.env.controller
     batched.run(3)
     loop = venv.tick_loop
-    timers = {"kernel": Timer(ctl, "_run_kernel"), "law": Timer(ctl, "command_batch"),
+    timers = {"kernel": Timer(ctl, "physics"), "law": Timer(ctl, "command_batch"),
               "tick loop": Timer(loop, "run")}
-    if loop.compiled_law:
-        run, *settings = loop._native
-        timers["kernel"] = TimedCall(run)
-        loop._native = (timers["kernel"], *settings)
     functions = {name: getattr(module, name) for name in ("command", "outcome", "stack_infos")}
     for name, function in functions.items():
         timers[name] = TimedCall(function)
         setattr(module, name, timers[name])
     try:
-        wall = batched.run(steps)
+        with timed_compiled_step() as step:
+            wall = batched.run(steps)
     finally:
         for name, function in functions.items():
             setattr(module, name, function)
+    if loop.compiled:
+        timers["kernel"] = step
     bare = bare_compiled(venv, steps)
     per = 1e6 / (steps * n)
 
@@ -156,7 +156,7 @@ def split_row(env_id: str, n: int, steps: int) -> list[str]:
 
     rest = spent("tick loop") - spent("kernel") - spent("law")
     venv.close()
-    law = "(in C)" if loop.compiled_law else f"{spent('law') * per:.0f}"
+    law = "(in C)" if loop.compiled else f"{spent('law') * per:.0f}"
     return [env_id.split("/")[-1], n, f"{wall * per:.0f}", f"{bare * per:.0f}",
             f"{spent('kernel') * per:.0f}", law, f"{rest * per:.0f}",
             f"{spent('command') * per:.0f}", f"{spent('outcome') * per:.0f}",

@@ -63,12 +63,12 @@ import gymnasium as gym
 import mujoco
 import numpy as np
 from tabulate import tabulate
-from workload import CONFIGS, SWITCH, Workload
 
 import drrac_gym  # noqa: F401 (registers the envs)
-from drrac_gym.control import ArmController
-from drrac_gym.control.kernel import TICK
+from drrac_gym.control.kernel import RUN
 from drrac_gym.control.tick_loop import TickLoop
+
+from workload import CONFIGS, SWITCH, Workload
 
 CONTROLLERS = ("drrac", "darac", "rac")
 def median_spread(values: Sequence[float]) -> tuple[float, float]:
@@ -114,20 +114,17 @@ CHUNKS = 10
 
 
 def env_row(env_id: str, controller: str, reps: int, steps: int, python_loop: bool = False) -> list:
-    """One row of table 1; ``python_loop`` runs the physics steps in Python even where the
-    compiled loop is built."""
+    """One row of table 1; ``python_loop`` runs the Python path (NumPy law, Python physics) even
+    where the compiled step is built."""
     work = Workload(env_id, controller)
     base = work.base
     if python_loop:
-        ctl = base.controller
-        base.controller = ArmController(base.model, base.data, ctl.site, python_physics=True,
-                                        **ctl.settings)
-        base.tick_loop = TickLoop(base.controller, base.ticks_per_step)
+        base.tick_loop = TickLoop(base.controller, base.ticks_per_step, compiled=False)
     bare = BareLoop(base.model, np.asarray(CONFIGS[env_id][0]))
     chunk = max(1, steps // CHUNKS)
     physics_steps = chunk * base.ticks_per_step * base.substeps
     ticks = chunk * base.ticks_per_step
-    split, compiled = True, base.tick_loop.compiled_law
+    split, compiled = True, base.tick_loop.compiled
     work.run(20)  # warm-up
     rates, ratios, bare_us, parts = [], [], [], []
     for _ in range(reps):
@@ -154,9 +151,7 @@ def env_row(env_id: str, controller: str, reps: int, steps: int, python_loop: bo
     tick_us = [1e6 / (r * base.ticks_per_step) for r in rates]
     split_cols = ([f"{statistics.median(p) * 1e6:.1f}" if np.isfinite(p[0]) else "(in law)"
                    for p in zip(*parts)] if split else ["–"] * 4)
-    loop = "Python" if base.controller._kernel is None else "C"
-    if compiled:
-        loop = "C, law included"
+    loop = "C, law included" if compiled else "Python"
     return [env_id.split("/")[-1], controller, loop, fmt(rates), fmt([r * base.dt for r in rates], 1),
             fmt(tick_us, 1), *split_cols, fmt(bare_us, 2), fmt(ratios, 2), work.failures,
             f"{work.min_sigma:.3f}"]
@@ -300,7 +295,7 @@ def instruction_table(env_ids: Sequence[str], steps: int) -> list[list[str]]:
     DRRAC, with the compiled and the Python physics loop; the valgrind runs go two at a time."""
     from concurrent.futures import ThreadPoolExecutor
 
-    loops = (False, True) if TICK is not None else (True,)
+    loops = (False, True) if RUN is not None else (True,)
     runs = [(mode, env_id, pure) for env_id in env_ids
             for mode, pure in [("none", False), ("bare", False), *(("env", p) for p in loops)]]
     with ThreadPoolExecutor(2) as pool:
@@ -357,7 +352,7 @@ def main(argv: Sequence[str] | None = None) -> None:
     rows = []
     for env_id in args.env:
         rows += [env_row(env_id, controller, args.reps, args.steps) for controller in CONTROLLERS]
-        if TICK is not None:
+        if RUN is not None:
             rows.append(env_row(env_id, "drrac", args.reps, args.steps, python_loop=True))
     rows.append(reacher_row(args.reps, args.steps))
     print(tabulate(rows, tablefmt="github", headers=(

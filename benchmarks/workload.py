@@ -4,13 +4,15 @@ loop. Shared by ``bench.py`` and ``batched.py``."""
 
 from __future__ import annotations
 
+import contextlib
 import time
-from collections.abc import Callable
+from collections.abc import Callable, Iterator
 
 import gymnasium as gym
 import numpy as np
 
 import drrac_gym  # noqa: F401 (registers the envs)
+from drrac_gym.control import kernel
 
 #: Env steps between switches of the commanded configuration.
 SWITCH = 25
@@ -81,13 +83,9 @@ class Workload:
         """:meth:`run`, adding to ``timers`` the time spent in the controller's ``command_batch``
         (law) and ``physics`` (computed torque + physics + measurement), or, where the step's
         ticks run compiled, in that one call (law + computed torque + physics + measurement)."""
-        loop = self.base.tick_loop
-        if loop.compiled_law:
-            run, *settings = loop._native
-            step = TimedCall(run)
-            loop._native = (step, *settings)
-            wall = self.run(steps)
-            loop._native = (run, *settings)
+        if self.base.tick_loop.compiled:
+            with timed_compiled_step() as step:
+                wall = self.run(steps)
             timers["loop"] += step.total
             return wall
         ctl = self.base.controller
@@ -111,3 +109,14 @@ class TimedCall:
         out = self.fn(*args, **kwargs)
         self.total += time.perf_counter() - t0
         return out
+
+
+@contextlib.contextmanager
+def timed_compiled_step() -> Iterator[TimedCall]:
+    """While inside, the tick loops' compiled step (``kernel.RUN``) adds up its time."""
+    step = TimedCall(kernel.RUN)
+    kernel.RUN = step
+    try:
+        yield step
+    finally:
+        kernel.RUN = step.fn
