@@ -371,6 +371,165 @@ def _limit_entries(at: np.ndarray) -> int:
     return int(np.count_nonzero(at[1:] & ~at[:-1]))
 
 
+def _goal_vector(goal: Any) -> np.ndarray:
+    try:
+        goal_arr = np.asarray(goal, dtype=float)
+    except (TypeError, ValueError):
+        raise ValueError("goal: cannot be converted to a float array") from None
+    if goal_arr.ndim != 1 or goal_arr.size == 0:
+        raise ValueError(f"goal: expected shape (p,), got {goal_arr.shape}")
+    return _vector("goal", goal_arr, goal_arr.size)
+
+
+def _read_trace(trace: Mapping[str, Any], p: int, needs_quat: bool) -> dict[str, np.ndarray]:
+    """The trace's arrays as float arrays, shapes and lengths checked (module docstring);
+    ``needs_quat``: ``ee_quat`` is required (a goal orientation without ``final_ee_quat``)."""
+    for key in REQUIRED_KEYS:
+        if key not in trace:
+            raise ValueError(f"trace: missing required key {key!r}")
+    arrays = {
+        "time": _as_array(trace, "time", 1),
+        "ee": _as_array(trace, "ee", 2, p, " (the size of goal)"),
+        "qvel": _as_array(trace, "qvel", 2),
+        "sigma_min": _as_array(trace, "sigma_min", 1),
+        "degenerate_speed": _as_array(trace, "degenerate_speed", 1),
+        "torque": _as_array(trace, "torque", 2),
+    }
+    arrays["qpos"] = _as_array(trace, "qpos", 2, arrays["qvel"].shape[1], " (as qvel)")
+    if "ee_quat" in trace:
+        arrays["ee_quat"] = _as_array(trace, "ee_quat", 2, 4)
+    if "sigma" in trace:
+        arrays["sigma"] = _as_array(trace, "sigma", 2)
+    if "singular_speed" in trace:
+        m = arrays["sigma"].shape[1] if "sigma" in arrays else None
+        arrays["singular_speed"] = _as_array(trace, "singular_speed", 2, m, " (as sigma)")
+    if "v_min" in trace:
+        arrays["v_min"] = _as_array(trace, "v_min", 2)
+    T = arrays["time"].shape[0]
+    for key, a in arrays.items():
+        if a.shape[0] != T:
+            raise ValueError(f"trace[{key!r}]: has {a.shape[0]} ticks, but trace['time'] has {T}")
+    if needs_quat and "ee_quat" not in arrays:
+        raise ValueError("trace: missing key 'ee_quat' (needed with goal_quat)")
+    return arrays
+
+
+def _cut_at_failure(arrays: dict[str, np.ndarray]) -> tuple[dict[str, np.ndarray], bool]:
+    """Failure: the trace up to its first tick with a non-finite entry, and whether there was one.
+    Then checks what needs finite values (no zero ``ee_quat``, non-decreasing ``time``)."""
+    bad = np.zeros(arrays["time"].shape[0], dtype=bool)
+    for a in arrays.values():
+        finite = np.isfinite(a)
+        bad |= ~(finite if a.ndim == 1 else finite.all(axis=1))
+    failed = bool(bad.any())
+    if failed:
+        T = int(np.argmax(bad))
+        arrays = {k: a[:T] for k, a in arrays.items()}
+    if "ee_quat" in arrays and np.any(np.linalg.norm(arrays["ee_quat"], axis=1) < 1e-9):
+        raise ValueError("trace['ee_quat']: contains a zero quaternion")
+    if arrays["time"].shape[0] > 1 and np.any(np.diff(arrays["time"]) < 0.0):
+        raise ValueError("trace['time']: must be non-decreasing")
+    return arrays, failed
+
+
+def _joint_range(joint_range: Any, n: int, empty: bool) -> np.ndarray | None:
+    if joint_range is None:
+        return None
+    try:
+        jr = np.asarray(joint_range, dtype=float)
+    except (TypeError, ValueError):
+        raise ValueError("joint_range: cannot be converted to a float array") from None
+    if jr.ndim != 2 or jr.shape[1] != 2 or (not empty and jr.shape[0] != n):
+        raise ValueError(f"joint_range: expected shape ({n}, 2), got {jr.shape}")
+    if np.any(np.isnan(jr)) or np.any(jr[:, 0] > jr[:, 1]):
+        raise ValueError("joint_range: needs lower <= upper and no NaN")
+    return jr
+
+
+def _final_state_metrics(x_final: np.ndarray | None, goal: np.ndarray, d_opt: float,
+                         q_final: np.ndarray | None, goal_quat: np.ndarray | None
+                         ) -> dict[str, float | None]:
+    """``final_distance``, ``excess_distance`` (m) and ``final_orientation_error`` (rad) of the
+    final position (p,) and orientation [w, x, y, z] (None: no tick and no override)."""
+    out: dict[str, float | None] = {}
+    if x_final is not None:
+        final_distance = float(np.linalg.norm(x_final - goal))
+        out.update(final_distance=final_distance, excess_distance=final_distance - d_opt)
+    if goal_quat is not None and q_final is not None:
+        out["final_orientation_error"] = float(quaternion_angle(q_final, goal_quat))
+    return out
+
+
+def _settling_metrics(time: np.ndarray, dist: np.ndarray, d_opt: float, tol: float
+                      ) -> dict[str, float]:
+    """``settling_time`` (s): the first tick from which |d − d_opt| < ``tol`` to the end."""
+    outside = np.flatnonzero(np.abs(dist - d_opt) >= tol)
+    if outside.size == 0:
+        return {"settling_time": float(time[0])}
+    if outside[-1] < time.shape[0] - 1:
+        return {"settling_time": float(time[outside[-1] + 1])}
+    return {}
+
+
+def _fluctuation_metrics(time: np.ndarray, dist: np.ndarray, band: np.ndarray, delta: float
+                         ) -> dict[str, float | int]:
+    """Singular contact and fluctuation: ``time_to_singular`` (s), ``fluctuation_count`` and
+    ``fluctuation_amplitude`` (m) of d(t) from the first tick in the band (T,) on."""
+    if not band.any():
+        return {}
+    k_sing = int(np.argmax(band))
+    reversals, swing = count_reversals(dist[k_sing:], delta)
+    return {"time_to_singular": float(time[k_sing]), "fluctuation_count": reversals // 2,
+            "fluctuation_amplitude": swing}
+
+
+def _degenerate_metrics(arrays: Mapping[str, np.ndarray], band: np.ndarray, sigma_s: float,
+                        driven: np.ndarray, dt: float) -> dict[str, float]:
+    """Degenerate speed and self-motion: ``degenerate_speed_rms`` (rad/s) over the band (T,),
+    ``degenerate_joint_travel`` and ``self_motion`` (rad), from ``sigma`` / ``singular_speed``
+    when the trace has both, else from ``degenerate_speed`` in the band."""
+    out: dict[str, float] = {}
+    if band.any():
+        ds = arrays["degenerate_speed"][band]
+        out["degenerate_speed_rms"] = float(np.sqrt(np.mean(ds * ds)))
+    if "sigma" in arrays and "singular_speed" in arrays:
+        sing = arrays["sigma"] < sigma_s
+        speed = np.abs(arrays["singular_speed"])
+        out["degenerate_joint_travel"] = float(np.sum(speed[sing]) * dt)
+        out["self_motion"] = float(
+            np.sum(_self_motion_speed(sing, speed, arrays["qvel"][:, driven])) * dt)
+    else:
+        fallback = float(np.sum(np.abs(arrays["degenerate_speed"][band])) * dt)
+        out["degenerate_joint_travel"] = out["self_motion"] = fallback
+    return out
+
+
+def _joint_metrics(arrays: Mapping[str, np.ndarray], joint_range: np.ndarray | None
+                   ) -> dict[str, float | int]:
+    """Joint speed, torque and limits: ``final_joint_speed``, ``peak_joint_speed`` (rad/s),
+    ``peak_torque`` (N·m), ``joint_limit_hits`` (entries into ``joint_range`` (n, 2), rad)."""
+    joint_speed = np.linalg.norm(arrays["qvel"], axis=1)
+    torque = arrays["torque"]
+    out: dict[str, float | int] = {
+        "final_joint_speed": float(joint_speed[-1]),
+        "peak_joint_speed": float(np.max(joint_speed)),
+        "peak_torque": float(np.max(np.abs(torque))) if torque.size else 0.0,
+    }
+    if joint_range is not None:
+        q = arrays["qpos"]
+        at_lower = q <= joint_range[:, 0] + JOINT_LIMIT_TOLERANCE
+        at_upper = q >= joint_range[:, 1] - JOINT_LIMIT_TOLERANCE
+        out["joint_limit_hits"] = _limit_entries(at_lower) + _limit_entries(at_upper)
+    return out
+
+
+#: The value of each sum and count when nothing adds to it (an empty trace, no band, no limits).
+_ZERO: dict[str, float | int] = {
+    "fluctuation_count": 0, "fluctuation_amplitude": 0.0, "degenerate_speed_rms": 0.0,
+    "degenerate_joint_travel": 0.0, "self_motion": 0.0, "joint_limit_hits": 0,
+}
+
+
 # ----------------------------------------------------------------------------- main entry
 
 
@@ -418,152 +577,34 @@ def episode_metrics(
     delta = _check_scalar("fluctuation_delta", fluctuation_delta, positive=True)
     tol = _check_scalar("settle_tolerance", settle_tolerance)
     d_opt = _check_scalar("optimal_distance", optimal_distance)
-    failed = bool(numerical_failure)
-
-    try:
-        goal_arr = np.asarray(goal, dtype=float)
-    except (TypeError, ValueError):
-        raise ValueError("goal: cannot be converted to a float array") from None
-    if goal_arr.ndim != 1 or goal_arr.size == 0:
-        raise ValueError(f"goal: expected shape (p,), got {goal_arr.shape}")
-    p = goal_arr.size
-    goal_arr = _vector("goal", goal_arr, p)
+    goal_arr = _goal_vector(goal)
     gq = None if goal_quat is None else _unit_quat("goal_quat", goal_quat)
-    fe = None if final_ee is None else _vector("final_ee", final_ee, p)
+    fe = None if final_ee is None else _vector("final_ee", final_ee, goal_arr.size)
     fq = None if final_ee_quat is None else _unit_quat("final_ee_quat", final_ee_quat)
 
-    # ---------------------------------------------------------------- read and check the trace
-    empty_mapping = len(trace) == 0
-    if empty_mapping:
-        arrays: dict[str, np.ndarray] = {}
-        T, n = 0, 0
-    else:
-        for key in REQUIRED_KEYS:
-            if key not in trace:
-                raise ValueError(f"trace: missing required key {key!r}")
-        arrays = {
-            "time": _as_array(trace, "time", 1),
-            "ee": _as_array(trace, "ee", 2, p, " (the size of goal)"),
-            "qvel": _as_array(trace, "qvel", 2),
-            "sigma_min": _as_array(trace, "sigma_min", 1),
-            "degenerate_speed": _as_array(trace, "degenerate_speed", 1),
-            "torque": _as_array(trace, "torque", 2),
-        }
-        n = arrays["qvel"].shape[1]
-        arrays["qpos"] = _as_array(trace, "qpos", 2, n, " (as qvel)")
-        if "ee_quat" in trace:
-            arrays["ee_quat"] = _as_array(trace, "ee_quat", 2, 4)
-        if "sigma" in trace:
-            arrays["sigma"] = _as_array(trace, "sigma", 2)
-        if "singular_speed" in trace:
-            m = arrays["sigma"].shape[1] if "sigma" in arrays else None
-            arrays["singular_speed"] = _as_array(trace, "singular_speed", 2, m, " (as sigma)")
-        if "v_min" in trace:
-            arrays["v_min"] = _as_array(trace, "v_min", 2)
-        T = arrays["time"].shape[0]
-        for key, a in arrays.items():
-            if a.shape[0] != T:
-                raise ValueError(
-                    f"trace[{key!r}]: has {a.shape[0]} ticks, but trace['time'] has {T}"
-                )
-        if gq is not None and "ee_quat" not in arrays and fq is None:
-            raise ValueError("trace: missing key 'ee_quat' (needed with goal_quat)")
+    empty = len(trace) == 0
+    failed = bool(numerical_failure)
+    arrays: dict[str, np.ndarray] = {}
+    if not empty:
+        arrays, cut = _cut_at_failure(_read_trace(trace, goal_arr.size, gq is not None and fq is None))
+        failed = failed or cut
+    n = arrays["qvel"].shape[1] if arrays else 0
+    driven = _driven_columns(driven_joints, n, arrays, empty)
+    jr = _joint_range(joint_range, n, empty)
+    T = arrays["time"].shape[0] if arrays else 0
 
-        # Cut at the first non-finite tick: a numerical failure.
-        bad = np.zeros(T, dtype=bool)
-        for a in arrays.values():
-            finite = np.isfinite(a)
-            bad |= ~(finite if a.ndim == 1 else finite.all(axis=1))
-        if bad.any():
-            failed = True
-            T = int(np.argmax(bad))
-            arrays = {k: a[:T] for k, a in arrays.items()}
-        if "ee_quat" in arrays and np.any(np.linalg.norm(arrays["ee_quat"], axis=1) < 1e-9):
-            raise ValueError("trace['ee_quat']: contains a zero quaternion")
-        if T > 1 and np.any(np.diff(arrays["time"]) < 0.0):
-            raise ValueError("trace['time']: must be non-decreasing")
-
-    driven = _driven_columns(driven_joints, n, arrays, empty_mapping)
-
-    jr = None
-    if joint_range is not None:
-        try:
-            jr = np.asarray(joint_range, dtype=float)
-        except (TypeError, ValueError):
-            raise ValueError("joint_range: cannot be converted to a float array") from None
-        if jr.ndim != 2 or jr.shape[1] != 2 or (not empty_mapping and jr.shape[0] != n):
-            raise ValueError(f"joint_range: expected shape ({n}, 2), got {jr.shape}")
-        if np.any(np.isnan(jr)) or np.any(jr[:, 0] > jr[:, 1]):
-            raise ValueError("joint_range: needs lower <= upper and no NaN")
-
-    # ---------------------------------------------------------------- final-state metrics
-    out: dict[str, float | int | bool | None] = dict.fromkeys(METRIC_NAMES)
-    out.update(
-        fluctuation_count=0,
-        fluctuation_amplitude=0.0,
-        degenerate_speed_rms=0.0,
-        degenerate_joint_travel=0.0,
-        self_motion=0.0,
-        joint_limit_hits=0,
-    )
+    out: dict[str, float | int | bool | None] = {**dict.fromkeys(METRIC_NAMES), **_ZERO}
     x_final = fe if fe is not None else (arrays["ee"][-1] if T else None)
-    if x_final is not None:
-        final_distance = float(np.linalg.norm(x_final - goal_arr))
-        out["final_distance"] = final_distance
-        out["excess_distance"] = final_distance - d_opt
-    if gq is not None:
-        q_final = fq if fq is not None else (arrays["ee_quat"][-1] if T else None)
-        if q_final is not None:
-            out["final_orientation_error"] = float(quaternion_angle(q_final, gq))
+    q_final = fq if fq is not None else (arrays["ee_quat"][-1] if T and gq is not None else None)
+    out.update(_final_state_metrics(x_final, goal_arr, d_opt, q_final, gq))
     out["numerical_failure"] = failed
     if T == 0:
         return out
-
     time = arrays["time"]
-    ee = arrays["ee"]
-    qvel = arrays["qvel"]
-    sigma_min = arrays["sigma_min"]
-    dist = np.linalg.norm(ee - goal_arr, axis=1)
-
-    # ---------------------------------------------------------------- convergence
-    outside = np.flatnonzero(np.abs(dist - d_opt) >= tol)
-    if outside.size == 0:
-        out["settling_time"] = float(time[0])
-    elif outside[-1] < T - 1:
-        out["settling_time"] = float(time[outside[-1] + 1])
-
-    # ---------------------------------------------------------------- singular band
-    band = sigma_min < sigma_s
-    if band.any():
-        k_sing = int(np.argmax(band))
-        out["time_to_singular"] = float(time[k_sing])
-        reversals, swing = count_reversals(dist[k_sing:], delta)
-        out["fluctuation_count"] = reversals // 2
-        out["fluctuation_amplitude"] = swing
-        ds = arrays["degenerate_speed"][band]
-        out["degenerate_speed_rms"] = float(np.sqrt(np.mean(ds * ds)))
-    if "sigma" in arrays and "singular_speed" in arrays:
-        sing = arrays["sigma"] < sigma_s
-        speed = np.abs(arrays["singular_speed"])
-        out["degenerate_joint_travel"] = float(np.sum(speed[sing]) * dt)
-        out["self_motion"] = float(
-            np.sum(_self_motion_speed(sing, speed, qvel[:, driven])) * dt
-        )
-    else:
-        fallback = float(np.sum(np.abs(arrays["degenerate_speed"][band])) * dt)
-        out["degenerate_joint_travel"] = out["self_motion"] = fallback
-
-    # ---------------------------------------------------------------- joint motion
-    joint_speed = np.linalg.norm(qvel, axis=1)
-    out["final_joint_speed"] = float(joint_speed[-1])
-    out["peak_joint_speed"] = float(np.max(joint_speed))
-    torque = arrays["torque"]
-    out["peak_torque"] = float(np.max(np.abs(torque))) if torque.size else 0.0
-
-    if jr is not None:
-        q = arrays["qpos"]
-        at_lower = q <= jr[:, 0] + JOINT_LIMIT_TOLERANCE
-        at_upper = q >= jr[:, 1] - JOINT_LIMIT_TOLERANCE
-        out["joint_limit_hits"] = _limit_entries(at_lower) + _limit_entries(at_upper)
-
+    dist = np.linalg.norm(arrays["ee"] - goal_arr, axis=1)
+    band = arrays["sigma_min"] < sigma_s
+    out.update(_settling_metrics(time, dist, d_opt, tol))
+    out.update(_fluctuation_metrics(time, dist, band, delta))
+    out.update(_degenerate_metrics(arrays, band, sigma_s, driven, dt))
+    out.update(_joint_metrics(arrays, jr))
     return out
