@@ -51,8 +51,7 @@ def shell_margin_joint2(q0: np.ndarray, goal: np.ndarray) -> float | None:
     """Joint 2's distance (deg) to its nearer limit at the goal's nearest point on the outer shell,
     on q0's IK branch (None if the goal is not beyond the shell)."""
     from drrac_gym.robots import puma560 as kin
-    from drrac_gym.robots.puma560_limits import branch_of, nearest_turn
-    from drrac_gym.robots.puma560_params import QLIM
+    from drrac_gym.robots.puma560 import QLIM, branch_of, nearest_turn
 
     ws = kin.Puma560WristWorkspace()
     if ws.contains(goal) or np.hypot(goal[0], goal[1]) < ws.d3:

@@ -586,7 +586,8 @@ def episode_metrics(
     failed = bool(numerical_failure)
     arrays: dict[str, np.ndarray] = {}
     if not empty:
-        arrays, cut = _cut_at_failure(_read_trace(trace, goal_arr.size, gq is not None and fq is None))
+        needs_quat = gq is not None and fq is None
+        arrays, cut = _cut_at_failure(_read_trace(trace, goal_arr.size, needs_quat))
         failed = failed or cut
     n = arrays["qvel"].shape[1] if arrays else 0
     driven = _driven_columns(driven_joints, n, arrays, empty)

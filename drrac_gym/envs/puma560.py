@@ -3,12 +3,13 @@
 
 Everything is reported in the standard-DH frame {0} at the shoulder (z up along joint 1), not in
 MuJoCo's world frame where the arm stands on its 0.672 m pedestal; the joint angles are the
-Robotics Toolbox's. The arm: :class:`~drrac_gym.robots.puma560_robot.Puma560Robot`.
+Robotics Toolbox's. This module composes the arm (:mod:`drrac_gym.robots.puma560`: v0
+:data:`~drrac_gym.robots.puma560.PUMA560`, v1 :data:`~drrac_gym.robots.puma560.PUMA560_V1`)
+with a position or pose task, and documents the envs.
 """
 
 from __future__ import annotations
 
-from dataclasses import replace
 from typing import Any, ClassVar
 
 from gymnasium.utils import EzPickle
@@ -16,17 +17,13 @@ from gymnasium.utils import EzPickle
 from drrac_gym.control import PoseSpace, PositionSpace
 from drrac_gym.envs.arm_env import ArmEnv
 from drrac_gym.envs.docstrings import V0_HISTORY, document
-from drrac_gym.robots.puma560_robot import Puma560Robot, parse_branch
+from drrac_gym.robots.puma560 import PUMA560, PUMA560_V1, Puma560Robot
 from drrac_gym.tasks import PoseTask, PositionTask
 
-__all__ = ["Puma560PoseEnv", "Puma560PositionEnv", "parse_branch"]
+__all__ = ["Puma560PoseEnv", "Puma560PoseV1Env", "Puma560PositionEnv", "Puma560PositionV1Env"]
 
-ROBOT = Puma560Robot()
-#: v1: the motors' peak torques (Armstrong, Khatib & Burdick 1986) and a default speed limit.
-ROBOT_V1 = replace(ROBOT, actuator_limits=True, joint_limit_aware=True,
-                   defaults=ROBOT.defaults._replace(max_speed=0.5))
 _DEFAULTS = {
-    **ROBOT.defaults._asdict(),
+    **PUMA560.defaults._asdict(),
     "camera": '`"three_quarter"` (also `"top"`, `"upper"`: the top of the d3 cylinder, where the '
               "paper's experiments run)",
 }
@@ -110,7 +107,7 @@ class Puma560PositionEnv(ArmEnv, EzPickle):
     {version_history}
     """
 
-    robot_description: ClassVar[Puma560Robot] = ROBOT
+    robot_description: ClassVar[Puma560Robot] = PUMA560
 
     def __init__(self, *, action_mode: str = "absolute", action_scale: float | None = None,
                  **kwargs: Any) -> None:
@@ -196,7 +193,7 @@ class Puma560PoseEnv(ArmEnv, EzPickle):
     {version_history}
     """
 
-    robot_description: ClassVar[Puma560Robot] = ROBOT
+    robot_description: ClassVar[Puma560Robot] = PUMA560
 
     def __init__(self, *, orientation_error: str = "sin_half", rotation_scale: float | None = None,
                  action_mode: str = "absolute", action_scale: float | None = None,
@@ -211,12 +208,12 @@ class Puma560PoseEnv(ArmEnv, EzPickle):
 
 class Puma560PositionV1Env(Puma560PositionEnv):
     __doc__ = Puma560PositionEnv.__doc__
-    robot_description: ClassVar[Puma560Robot] = ROBOT_V1
+    robot_description: ClassVar[Puma560Robot] = PUMA560_V1
 
 
 class Puma560PoseV1Env(Puma560PoseEnv):
     __doc__ = Puma560PoseEnv.__doc__
-    robot_description: ClassVar[Puma560Robot] = ROBOT_V1
+    robot_description: ClassVar[Puma560Robot] = PUMA560_V1
 
     def __init__(self, *, orientation_error: str = "theta", **kwargs: Any) -> None:
         super().__init__(orientation_error=orientation_error, **kwargs)
@@ -235,7 +232,7 @@ V1_HISTORY = V0_HISTORY + """
   torque and ``info["ticks"]["saturated"]`` says which joints saturated. Default Khatib speed
   limit V_max = 0.5 m/s (eqs. 37–38; the paper's experiments use 0.1 m/s). The reachable set
   behind ``optimal_distance`` and the baselines accounts for the joint limits
-  (:class:`~drrac_gym.robots.puma560_limits.Puma560LimitedWorkspace`: exact membership by
+  (:class:`~drrac_gym.robots.puma560.limits.Puma560LimitedWorkspace`: exact membership by
   closed-form IK, distance by bounded least squares), and goals are drawn so that the way to
   each goal's nearest point (2 cm inside the kinematic set, where the scripted baselines end, and
   1 mm inside, where ``goal`` ends) stays on the start's IK branch, 5° inside the limits (the
@@ -243,7 +240,7 @@ V1_HISTORY = V0_HISTORY + """
   wrist 5° inside its limits on the way, and a position that admits none of 20 orientations
   is drawn again (also before v1's first release). The pose env's default orientation error is ``"theta"`` (e_o = θu: the orientation rows at the stated K_P,
   K_D; v0 keeps ``"sin_half"``)."""
-_DEFAULTS_V1 = {**_DEFAULTS, **ROBOT_V1.defaults._asdict()}
+_DEFAULTS_V1 = {**_DEFAULTS, **PUMA560_V1.defaults._asdict()}
 document(Puma560PositionEnv, _DEFAULTS)
 document(Puma560PoseEnv, _DEFAULTS, POSE_ARGUMENTS)
 document(Puma560PositionV1Env, _DEFAULTS_V1, history=V1_HISTORY)

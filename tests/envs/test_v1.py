@@ -48,7 +48,7 @@ def test_v1_has_a_default_speed_limit_and_v0_none(env_id):
 
 @pytest.mark.parametrize("env_id", ["drrac_gym/Puma560Position-v1", "drrac_gym/Puma560Pose-v1"])
 def test_puma_v1_goals_are_reached_on_the_start_branch_within_the_limits(env_id):
-    from drrac_gym.robots.puma560_robot import Puma560Robot
+    from drrac_gym.robots.puma560 import Puma560Robot
 
     env = gym.make(env_id)
     for seed in range(8):
@@ -66,9 +66,8 @@ def test_puma_v1_goal_policy_end_point_is_inside_the_joint_limits():
     on the start's branch are 5° inside their limits (a stretched arm with joint 2 at its stop
     would otherwise be the task's doing, not the controller's)."""
     from drrac_gym.robots import puma560 as kin
-    from drrac_gym.robots import puma560_robot as pr
-    from drrac_gym.robots.puma560_limits import branch_of
-    from drrac_gym.robots.puma560_params import QLIM
+    from drrac_gym.robots.puma560 import QLIM, branch_of
+    from drrac_gym.robots.puma560 import robot as pr
 
     env = gym.make("drrac_gym/Puma560Position-v1", unreachable_fraction=1.0)
     for seed in range(12):

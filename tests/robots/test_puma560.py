@@ -108,7 +108,7 @@ def test_ik_round_trips_every_branch(arm, elbow, wrist):
         np.testing.assert_allclose(qw, qi[:3], atol=0)
         np.testing.assert_allclose(wrist_centre(qw), T[:3, 3], atol=1e-9)
         # branch labels hold
-        r, _ = K._arm_plane(*qw)
+        r, _ = K.kinematics._arm_plane(*qw)
         assert (r > 0) == (arm == "right")
         b = np.sin(qw[2] + K.PHI3)
         assert (b < 0) == ((arm == "right") == (elbow == "up"))

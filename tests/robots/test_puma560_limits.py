@@ -4,7 +4,7 @@ import numpy as np
 import pytest
 
 from drrac_gym.robots import puma560 as kin
-from drrac_gym.robots.puma560_limits import BRANCHES, Puma560LimitedWorkspace, branch_of
+from drrac_gym.robots.puma560 import BRANCHES, Puma560LimitedWorkspace, branch_of
 
 
 @pytest.fixture(scope="module")
@@ -44,7 +44,7 @@ def test_branch_of_recovers_the_branch(branch):
 
 
 def test_pose_path_refuses_a_wrist_beyond_its_limits():
-    from drrac_gym.robots.puma560_limits import on_branch_pose_path
+    from drrac_gym.robots.puma560 import on_branch_pose_path
 
     q0 = np.array([0.3, 1.0, -2.2, 0.4, 0.9, 0.2])
     here = kin.fk(q0)

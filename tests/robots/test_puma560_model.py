@@ -7,10 +7,16 @@ import mujoco
 import numpy as np
 import pytest
 
-from drrac_gym.envs.assets import generate_puma560 as gen
-from drrac_gym.robots import puma560_params as P
-from drrac_gym.robots.puma560 import QR, fk, flange_jacobian, wrist_centre_jacobian
-from drrac_gym.robots.puma560_model import PUMA560_XML_PATH, load_puma560_model
+from drrac_gym.robots.puma560 import (
+    PUMA560_XML_PATH,
+    QR,
+    fk,
+    flange_jacobian,
+    load_puma560_model,
+    wrist_centre_jacobian,
+)
+from drrac_gym.robots.puma560 import generate as gen
+from drrac_gym.robots.puma560 import params as P
 
 NAMED = {"qz": P.QZ, "qr": P.QR, "qs": P.QS, "qn": P.QN}
 PEDESTAL = np.array([0.0, 0.0, P.BASE_HEIGHT])
@@ -98,7 +104,6 @@ def mj_mass_matrix(model, data, q):
 # ---------------------------------------------------------------- generator and structure
 def test_shipped_xml_is_generator_output():
     assert PUMA560_XML_PATH.read_text() == gen.generate_xml()
-    assert gen.XML_PATH == PUMA560_XML_PATH
 
 
 def test_structure(model):

@@ -1,1 +1,2 @@
-"""MJCF assets of the environments (and the generator of ``puma560.xml``)."""
+"""MJCF assets of the environments (``puma560.xml`` is written by
+:mod:`drrac_gym.robots.puma560.generate`)."""

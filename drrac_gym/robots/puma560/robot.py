@@ -2,15 +2,16 @@
 
 Positions are in the standard-DH frame {0} at the shoulder (z up along joint 1), not MuJoCo's
 world frame, where the arm stands on its 0.672 m pedestal. The model is
-:func:`~drrac_gym.robots.puma560_model.load_puma560_model` (exact consensus inertias); the
-kinematics and the reachable set are :mod:`drrac_gym.robots.puma560`'s.
+:func:`~drrac_gym.robots.puma560.model.load_puma560_model` (exact consensus inertias); the
+kinematics, IK and reachable sets are those of the sibling modules. :data:`PUMA560` and
+:data:`PUMA560_V1` are the arms of the v0 and v1 envs.
 """
 
 from __future__ import annotations
 
 import functools
 import itertools
-from dataclasses import dataclass
+from dataclasses import dataclass, replace
 from typing import Any, ClassVar
 
 import mujoco
@@ -18,19 +19,21 @@ import numpy as np
 
 from drrac_gym.control.rotations import quat_to_mat
 from drrac_gym.errors import InvalidArgumentError
-from drrac_gym.robots import puma560 as kin
 from drrac_gym.robots.base import ControlDefaults, Outline, Robot
-from drrac_gym.robots.puma560_limits import (
+from drrac_gym.robots.puma560.ik import ik_pose, ik_wrist_centre, within_limits
+from drrac_gym.robots.puma560.kinematics import flange_jacobian, wrist_centre, wrist_centre_jacobian
+from drrac_gym.robots.puma560.limits import (
     Puma560LimitedWorkspace,
     branch_of,
     nearest_turn,
     on_branch_path,
     on_branch_pose_path,
 )
-from drrac_gym.robots.puma560_model import load_puma560_model
-from drrac_gym.robots.puma560_params import BASE_HEIGHT, QLIM
+from drrac_gym.robots.puma560.model import load_puma560_model
+from drrac_gym.robots.puma560.params import BASE_HEIGHT, D3, QLIM
+from drrac_gym.robots.puma560.workspace import Puma560WristWorkspace
 
-__all__ = ["DEFAULT_BRANCH", "Puma560Robot", "parse_branch"]
+__all__ = ["DEFAULT_BRANCH", "PUMA560", "PUMA560_V1", "Puma560Robot", "parse_branch"]
 
 #: Default IK branch of ``ee0``: the paper's start (right arm, elbow up, wrist flipped).
 DEFAULT_BRANCH = ("right", "up", "flip")
@@ -85,7 +88,7 @@ DEFAULTS = ControlDefaults(
     kp=64.0, kd=16.0, control_period=0.003, physics_timestep=0.001, ticks_per_step=15
 )
 #: The unreachable cylinder of radius d3 about joint 1, drawn translucent.
-OUTLINE = Outline(cylinder=(kin.D3, 0.9))
+OUTLINE = Outline(cylinder=(D3, 0.9))
 
 
 @dataclass(frozen=True)
@@ -107,7 +110,7 @@ class Puma560Robot(Robot):
     outline: Outline = OUTLINE
     #: Joint limits (6, 2), rad (the toolbox's ``qlim``, also the MJCF joint ranges).
     qlim: ClassVar[np.ndarray] = QLIM
-    #: v1: the reachable set accounts for the joint limits (:mod:`~drrac_gym.robots.puma560_limits`)
+    #: v1: the reachable set accounts for the joint limits (:mod:`~drrac_gym.robots.puma560.limits`)
     #: and every goal's nearest point is reached from the start on its IK branch, straight or
     #: round the cylinder, within the limits (:meth:`_within_limits_on_the_way`); v0: the
     #: kinematic set, goals drawn without regard to the limits.
@@ -117,7 +120,7 @@ class Puma560Robot(Robot):
         return load_puma560_model()
 
     @property
-    def workspace(self) -> kin.Puma560WristWorkspace | Puma560LimitedWorkspace:
+    def workspace(self) -> Puma560WristWorkspace | Puma560LimitedWorkspace:
         return _limited_workspace() if self.joint_limit_aware else _WORKSPACE
 
     def target_box(self, position_dim: int) -> tuple[np.ndarray, np.ndarray]:
@@ -127,7 +130,7 @@ class Puma560Robot(Robot):
 
     def start_sigma(self, q: np.ndarray, pose: bool) -> float:
         """σ_min of the analytic task Jacobian at q."""
-        jac = kin.flange_jacobian(q) if pose else kin.wrist_centre_jacobian(q)[:, :3]
+        jac = flange_jacobian(q) if pose else wrist_centre_jacobian(q)[:, :3]
         return float(np.linalg.svd(jac, compute_uv=False)[-1])
 
     def sample_start(self, rng: np.random.Generator, pose: bool) -> np.ndarray:
@@ -170,7 +173,7 @@ class Puma560Robot(Robot):
         """v1: the pose path from q0 to the position goal's nearest point (kept
         :data:`GOAL_MARGIN` inside) with orientation ``quat`` stays on q0's IK branch, wrist
         included, :data:`GOAL_LIMIT_MARGIN` inside all six joint limits
-        (:func:`~drrac_gym.robots.puma560_limits.on_branch_pose_path`)."""
+        (:func:`~drrac_gym.robots.puma560.limits.on_branch_pose_path`)."""
         if not self.joint_limit_aware:
             return True
         qlim = QLIM + np.array([GOAL_LIMIT_MARGIN, -GOAL_LIMIT_MARGIN])
@@ -187,7 +190,7 @@ class Puma560Robot(Robot):
         for a, b in itertools.pairwise(legs):
             if not on_branch_path(a, b, branch, qlim, q_start=q):
                 return False
-            q = nearest_turn(kin.ik_wrist_centre(b, *branch), q)
+            q = nearest_turn(ik_wrist_centre(b, *branch), q)
         return True
 
     def inverse_kinematics(
@@ -195,8 +198,8 @@ class Puma560Robot(Robot):
     ) -> np.ndarray:
         """Closed-form IK; without ``rotation`` the flange z-axis points up and x along x0."""
         arm, elbow, wrist = parse_branch(branch)
-        q = kin.ik_pose(position, np.eye(3) if rotation is None else rotation, arm, elbow, wrist)
-        if not kin.within_limits(q, self.qlim):
+        q = ik_pose(position, np.eye(3) if rotation is None else rotation, arm, elbow, wrist)
+        if not within_limits(q, self.qlim):
             raise InvalidArgumentError(
                 f"the IK solution on branch {(arm, elbow, wrist)} "
                 f"(q = {np.round(np.rad2deg(q), 2).tolist()} deg) is outside the joint limits"
@@ -204,7 +207,7 @@ class Puma560Robot(Robot):
         return q
 
 
-_WORKSPACE = kin.Puma560WristWorkspace()
+_WORKSPACE = Puma560WristWorkspace()
 
 
 def _way(q0: np.ndarray, goal: np.ndarray) -> list[np.ndarray]:
@@ -212,7 +215,7 @@ def _way(q0: np.ndarray, goal: np.ndarray) -> list[np.ndarray]:
     :data:`GOAL_MARGIN` inside the kinematic set (where the scripted baselines end), and on to the
     nearest point :data:`GOAL_BOUNDARY` inside (where ``goal`` ends): start, [detour waypoint
     round the cylinder,] target[, boundary point]."""
-    start = kin.wrist_centre(q0[:3])
+    start = wrist_centre(q0[:3])
     target = _WORKSPACE.project_inside(goal, GOAL_MARGIN)
     waypoint = _WORKSPACE.detour_waypoint(start, target, GOAL_MARGIN)
     boundary = _WORKSPACE.project_inside(goal, GOAL_BOUNDARY)
@@ -223,3 +226,11 @@ def _way(q0: np.ndarray, goal: np.ndarray) -> list[np.ndarray]:
 @functools.cache
 def _limited_workspace() -> Puma560LimitedWorkspace:
     return Puma560LimitedWorkspace(QLIM[:3])
+
+
+#: The arm of the v0 envs: the paper's ideal computed torque, the kinematic reachable set.
+PUMA560 = Puma560Robot()
+#: The arm of the v1 envs: the motors' peak torques (Armstrong, Khatib & Burdick 1986), a default
+#: speed limit V_max = 0.5 m/s, the reachable set and goals within the joint limits.
+PUMA560_V1 = replace(PUMA560, actuator_limits=True, joint_limit_aware=True,
+                     defaults=PUMA560.defaults._replace(max_speed=0.5))

@@ -22,7 +22,10 @@ from scipy.optimize import least_squares
 from scipy.spatial import cKDTree
 
 from drrac_gym.control.rotations import mat_to_quat, quat_to_mat, quat_to_rotvec, rotvec_to_quat
-from drrac_gym.robots import puma560 as kin
+from drrac_gym.robots.puma560.ik import ik_pose, ik_wrist_centre, within_limits
+from drrac_gym.robots.puma560.kinematics import fk, wrist_centre, wrist_centre_jacobian
+from drrac_gym.robots.puma560.params import A2, QLIM
+from drrac_gym.robots.puma560.workspace import Puma560WristWorkspace
 
 __all__ = [
     "BRANCHES", "Puma560LimitedWorkspace", "branch_of", "nearest_turn", "on_branch_path",
@@ -32,7 +35,7 @@ __all__ = [
 #: The wrist centre's closed-form branches (arm, elbow).
 BRANCHES = (("right", "up"), ("right", "down"), ("left", "up"), ("left", "down"))
 #: Joint margin (rad) per metre of Cartesian margin of ``project_inside``: 1/a2.
-_JOINT_MARGIN_PER_M = 1.0 / kin.A2
+_JOINT_MARGIN_PER_M = 1.0 / A2
 
 
 def nearest_turn(q: np.ndarray, reference: np.ndarray) -> np.ndarray:
@@ -42,14 +45,14 @@ def nearest_turn(q: np.ndarray, reference: np.ndarray) -> np.ndarray:
 
 def _solution(p: np.ndarray, arm: str, elbow: str) -> np.ndarray | None:
     try:
-        return kin.ik_wrist_centre(p, arm, elbow)
+        return ik_wrist_centre(p, arm, elbow)
     except ValueError:
         return None
 
 
 def branch_of(q: np.ndarray) -> tuple[str, str]:
     """The (arm, elbow) branch whose closed-form solution at q's wrist centre is q[:3]."""
-    p = kin.wrist_centre(q[:3])
+    p = wrist_centre(q[:3])
     best, error = BRANCHES[0], np.inf
     for branch in BRANCHES:
         s = _solution(p, *branch)
@@ -65,7 +68,7 @@ def _follow(previous: np.ndarray, q: np.ndarray, qlim: np.ndarray) -> np.ndarray
     continuously), or None if that leaves ``qlim`` or moves a joint by more than 0.5 rad
     (the path would jump: a singularity or a branch change)."""
     q = nearest_turn(q, previous)
-    ok = kin.within_limits(q, qlim) and np.max(np.abs(q - previous)) <= 0.5
+    ok = within_limits(q, qlim) and np.max(np.abs(q - previous)) <= 0.5
     return q if ok else None
 
 
@@ -98,13 +101,13 @@ def on_branch_pose_path(q0: np.ndarray, points: Sequence[np.ndarray], rotation: 
     position; the other legs with the goal orientation."""
     arm, elbow = branch_of(q0)
     wrist = "flip" if q0[4] >= 0.0 else "noflip"
-    start, r0 = kin.wrist_centre(q0[:3]), kin.fk(q0)[:3, :3]
+    start, r0 = wrist_centre(q0[:3]), fk(q0)[:3, :3]
     turn = quat_to_rotvec(mat_to_quat(r0.T @ rotation))
 
     def follow(q: np.ndarray, poses) -> np.ndarray | None:
         for p, r in poses:
             try:
-                solution = kin.ik_pose(p, r, arm, elbow, wrist)
+                solution = ik_pose(p, r, arm, elbow, wrist)
             except ValueError:
                 return None
             q = _follow(q, solution, qlim)
@@ -127,18 +130,18 @@ def on_branch_pose_path(q0: np.ndarray, points: Sequence[np.ndarray], rotation: 
 class Puma560LimitedWorkspace:
     """Reachable wrist-centre positions (frame {0}, m) with q1..q3 within ``qlim`` (3, 2)."""
 
-    def __init__(self, qlim: np.ndarray = kin.QLIM[:3], samples: int = 20_000) -> None:
+    def __init__(self, qlim: np.ndarray = QLIM[:3], samples: int = 20_000) -> None:
         self.qlim = np.asarray(qlim, dtype=float)
-        self.kinematic = kin.Puma560WristWorkspace()
+        self.kinematic = Puma560WristWorkspace()
         rng = np.random.default_rng(0)
         self._qs = rng.uniform(self.qlim[:, 0], self.qlim[:, 1], (samples, 3))
-        self._tree = cKDTree(np.array([kin.wrist_centre(q) for q in self._qs]))
+        self._tree = cKDTree(np.array([wrist_centre(q) for q in self._qs]))
 
     def solutions(self, p: np.ndarray, qlim: np.ndarray | None = None) -> list[np.ndarray]:
         """The closed-form q1..q3 of ``p`` within ``qlim`` (default the workspace's)."""
         qlim = self.qlim if qlim is None else qlim
         out = [_solution(np.asarray(p, dtype=float), *b) for b in BRANCHES]
-        return [q for q in out if q is not None and kin.within_limits(q, qlim)]
+        return [q for q in out if q is not None and within_limits(q, qlim)]
 
     def contains(self, p: np.ndarray) -> bool:
         return bool(self.kinematic.contains(p)) and bool(self.solutions(p))
@@ -151,12 +154,12 @@ class Puma560LimitedWorkspace:
         starts += [np.clip(self._qs[i], qlim[:, 0], qlim[:, 1]) for i in np.atleast_1d(index)]
         best, best_cost = None, np.inf
         for q0 in starts:
-            fit = least_squares(lambda q: kin.wrist_centre(q) - p, q0,
-                                jac=lambda q: kin.wrist_centre_jacobian(q)[:, :3],
+            fit = least_squares(lambda q: wrist_centre(q) - p, q0,
+                                jac=lambda q: wrist_centre_jacobian(q)[:, :3],
                                 bounds=(qlim[:, 0], qlim[:, 1]), xtol=1e-12, ftol=1e-12)
             if fit.cost < best_cost:
                 best, best_cost = fit.x, fit.cost
-        return kin.wrist_centre(best)
+        return wrist_centre(best)
 
     def project(self, p: np.ndarray) -> np.ndarray:
         """The nearest reachable point within the limits (``p`` itself when reachable)."""

@@ -1,7 +1,7 @@
 """Load the PUMA 560 MuJoCo model with the exact consensus inertial parameters.
 
 ``drrac_gym/envs/assets/puma560.xml`` (written by
-:mod:`drrac_gym.envs.assets.generate_puma560`) cannot carry two of the Corke &
+:mod:`drrac_gym.robots.puma560.generate`) cannot carry two of the Corke &
 Armstrong-Hélouvry (1994) consensus values, because MuJoCo's compiler rejects them:
 
 * link 1 has zero mass (Armstrong found no value; it does not enter the joint dynamics). Its
@@ -27,8 +27,8 @@ from pathlib import Path
 import mujoco
 import numpy as np
 
-from drrac_gym.robots import puma560_params as P
 from drrac_gym.robots.base import ASSETS
+from drrac_gym.robots.puma560 import params as P
 
 #: Path of the shipped MJCF file.
 PUMA560_XML_PATH = ASSETS / "puma560.xml"

@@ -28,7 +28,7 @@ Conventions (all SI: m, rad, kg, kg·m²)
 * Two consensus values are not physical rigid bodies and are rejected by MuJoCo's compiler:
   link 1 has zero mass (only its inertia about the joint-1 axis, 0.35 kg·m² = its Iyy in frame
   {1}, enters the dynamics) and link 3's inertia violates the triangle inequality
-  (0.066 + 0.0125 < 0.086). See :mod:`drrac_gym.robots.puma560_model`.
+  (0.066 + 0.0125 < 0.086). See :mod:`drrac_gym.robots.puma560.model`.
 """
 
 from __future__ import annotations
