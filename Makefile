@@ -1,4 +1,5 @@
 # Two commands on a fresh machine: `make demo` and `make test`. Both set up .venv themselves.
+# `make test-fast` is the library tier of the tests, in a venv of its own (.venv-fast).
 PYTHON ?= python3
 VENV ?= .venv
 PY := $(VENV)/bin/python
@@ -10,17 +11,21 @@ PIP_INSTALL := $(PIP) install --quiet --disable-pip-version-check -c constraints
 # to match for egl and osmesa: a different PYOPENGL_PLATFORM in the environment breaks it.
 export MUJOCO_GL ?= osmesa
 
-.PHONY: demo test docs bench gif system-deps clean
+.PHONY: demo test test-fast docs bench gif system-deps clean
 
-$(PY):
-	$(PYTHON) -m venv $(VENV)
-	$(PIP) install --quiet --disable-pip-version-check --upgrade pip
+# What an install of drrac-gym depends on (a change reinstalls).
+INSTALL_INPUTS := pyproject.toml setup.py drrac_gym/control/_tick.c drrac_gym/control/_law.h drrac_gym/control/_pool.h constraints.txt
 
-$(VENV)/.base: pyproject.toml setup.py drrac_gym/control/_tick.c drrac_gym/control/_law.h drrac_gym/control/_pool.h constraints.txt | $(PY)
+# A venv (.venv, .venv-fast) with an up-to-date pip.
+%/bin/python:
+	$(PYTHON) -m venv $*
+	$@ -m pip install --quiet --disable-pip-version-check --upgrade pip
+
+$(VENV)/.base: $(INSTALL_INPUTS) | $(PY)
 	$(PIP_INSTALL) -e .
 	touch $@
 
-$(VENV)/.dev: pyproject.toml setup.py drrac_gym/control/_tick.c drrac_gym/control/_law.h drrac_gym/control/_pool.h constraints.txt | $(PY)
+$(VENV)/.dev: $(INSTALL_INPUTS) | $(PY)
 	$(PIP_INSTALL) torch==2.13.0
 	$(PIP_INSTALL) -e '.[train,dev]'
 	touch $@ $(VENV)/.base
@@ -45,6 +50,44 @@ demo: $(VENV)/.base
 test: $(VENV)/.dev system-deps
 	$(PY) -m pytest
 
+# The library tier (tests not marked `lab`; docs/development.md): drrac-gym with its core
+# requirements but LAB_ONLY_DEPS, and the dev extra's pytest and hypothesis; no torch, SB3, Ray,
+# rliable or matplotlib. Version bounds come from the package's metadata (pyproject.toml).
+FAST_VENV ?= .venv-fast
+FAST_PY := $(FAST_VENV)/bin/python
+FAST_PIP_INSTALL := $(FAST_PY) -m pip install --quiet --disable-pip-version-check -c constraints.txt
+# Core requirements that only the lab imports (evaluation, sweep, reproduce, figures, benchmarks).
+LAB_ONLY_DEPS := matplotlib tqdm tabulate
+FAST_TOOLS := pytest hypothesis
+NOT_IN_FAST := torch stable_baselines3 ray rliable matplotlib
+define FAST_REQUIREMENTS
+import importlib.metadata as md, re
+for requirement in md.requires("drrac-gym"):
+    spec, _, marker = requirement.partition(";")
+    name = re.match(r"[A-Za-z0-9_.-]+", spec).group().lower()
+    core = not marker.strip() and name not in "$(LAB_ONLY_DEPS)".split()
+    if core or ("extra == \"dev\"" in marker and name in "$(FAST_TOOLS)".split()):
+        print(spec.strip())
+endef
+export FAST_REQUIREMENTS
+define FAST_CHECK
+import importlib.util, sys
+found = [m for m in "$(NOT_IN_FAST)".split() if importlib.util.find_spec(m)]
+sys.exit(f"$(FAST_VENV) has {found}: the library tier must not need them" if found else None)
+endef
+export FAST_CHECK
+
+$(FAST_VENV)/.ready: $(INSTALL_INPUTS) | $(FAST_PY)
+	$(FAST_PIP_INSTALL) --no-deps -e .
+	$(FAST_PY) -c "$$FAST_REQUIREMENTS" > $(FAST_VENV)/requirements.txt
+	$(FAST_PIP_INSTALL) -r $(FAST_VENV)/requirements.txt
+	@echo "(pip's complaint that drrac-gym requires $(LAB_ONLY_DEPS) is expected here: only the lab imports them)"
+	$(FAST_PY) -c "$$FAST_CHECK"
+	touch $@
+
+test-fast: $(FAST_VENV)/.ready
+	$(FAST_PY) -m pytest --library
+
 # The docs site (mkdocs.yml; strict: a warning is an error) into site/.
 docs: $(VENV)/.dev
 	$(VENV)/bin/mkdocs build --strict
@@ -58,4 +101,4 @@ bench: $(VENV)/.dev
 	$(PY) benchmarks/bench.py
 
 clean:
-	rm -rf $(VENV) out build dist site *.egg-info
+	rm -rf $(VENV) $(FAST_VENV) out build dist site *.egg-info

@@ -13,7 +13,8 @@ from drrac_gym.errors import RenderingUnavailableError
 from drrac_gym.gl import headless_gl_default
 
 
-def test_headless_linux_gets_an_installed_offscreen_backend(monkeypatch):
+def test_headless_linux_gets_an_installed_offscreen_backend(monkeypatch, require_gl):
+    require_gl(None)
     monkeypatch.setattr("sys.platform", "linux")
     environ = {}
     chosen = headless_gl_default(environ)
@@ -60,9 +61,10 @@ def run_python(code, env, tmp_path):
 
 
 @pytest.mark.parametrize("gl", [None, "egl", "osmesa"])
-def test_check_env_on_every_env_returns_or_raises_without_a_display(tmp_path, gl):
+def test_check_env_on_every_env_returns_or_raises_without_a_display(tmp_path, require_gl, gl):
     """Gymnasium's check_env tries every render mode, "human" too: with no display that raises
     RenderingUnavailableError (MuJoCo's viewer would end the process); rgb_array passes."""
+    require_gl(gl)
     proc = run_python(CHECK_ENVS, headless(**({} if gl is None else {"MUJOCO_GL": gl})), tmp_path)
     assert proc.returncode == 0, proc.stderr
     lines = proc.stdout.splitlines()
@@ -73,7 +75,8 @@ def test_check_env_on_every_env_returns_or_raises_without_a_display(tmp_path, gl
     assert "could not initialize GLFW" not in proc.stderr
 
 
-def test_import_drrac_gym_picks_a_headless_backend_and_renders(tmp_path):
+def test_import_drrac_gym_picks_a_headless_backend_and_renders(tmp_path, require_gl):
+    require_gl(None)
     code = ("import drrac_gym, mujoco, gymnasium as gym\n"
             "env = gym.make('drrac_gym/TwoLink-v0', render_mode='rgb_array', width=64, height=48)\n"
             "env.reset(seed=0)\nprint(env.render().shape, mujoco.GLContext.__module__)\nenv.close()")

@@ -7,7 +7,8 @@ import json
 import gymnasium as gym
 import numpy as np
 import pytest
-import torch
+
+torch = pytest.importorskip("torch", reason="needs the 'train' extra")
 from drrac_gym.agents.demonstrations import (
     BehaviourCloning,
     fill_replay_buffer,

@@ -11,7 +11,6 @@ import gymnasium as gym
 import mujoco
 import numpy as np
 import pytest
-from stable_baselines3.common.vec_env import SubprocVecEnv
 
 from drrac_gym import ENV_SPECS
 
@@ -76,12 +75,15 @@ def test_pickle_round_trip_mid_episode(make_env, env_id):
     clone.close()
 
 
+@pytest.mark.lab
 def test_sb3_subproc_vec_env_matches_a_plain_loop(make_env):
+    vec_env = pytest.importorskip("stable_baselines3.common.vec_env",
+                                  reason="needs the 'train' extra (stable-baselines3)")
     env_id, n = "drrac_gym/Puma560Pose-v0", 2
     acts = np.stack([actions(make_env(env_id), seed=k) for k in range(n)], axis=1)
     plain = [trajectory(make_env(env_id), SEED + k, acts[:, k]) for k in range(n)]
     assert not any(step[3] for run in plain for step in run)  # no autoreset inside the window
-    vec = SubprocVecEnv([lambda: gym.make(env_id)] * n, start_method="fork")
+    vec = vec_env.SubprocVecEnv([lambda: gym.make(env_id)] * n, start_method="fork")
     try:
         vec.seed(SEED)  # sub-env k is reset with seed SEED + k
         obs = vec.reset()

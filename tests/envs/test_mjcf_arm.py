@@ -39,15 +39,25 @@ def make(xml_file, **kwargs):
     return gym.make("drrac_gym/MJCFArm-v0", xml_file=xml_file, **kwargs)
 
 
-@pytest.mark.parametrize("task", ["position", "pose"])
-def test_passes_gymnasium_and_sb3_env_checkers(xml_file, task):
-    """The 3-link arm's position task, and a pose task on the PUMA 560's MJCF (six joints)."""
-    sb3_checker = pytest.importorskip("stable_baselines3.common.env_checker")
+def checked_env(xml_file, task):
+    """The 3-link arm's position task, or a pose task on the PUMA 560's MJCF (six joints)."""
     kwargs = ({"xml_file": str(ASSETS / "puma560.xml"), "ee_site": "flange", "task": "pose"}
               if task == "pose" else {"xml_file": xml_file, "task_axes": "xy"})
-    env = gym.make("drrac_gym/MJCFArm-v0", **kwargs)
+    return gym.make("drrac_gym/MJCFArm-v0", **kwargs)
+
+
+@pytest.mark.parametrize("task", ["position", "pose"])
+def test_passes_the_gymnasium_env_checker(xml_file, task):
+    env = checked_env(xml_file, task)
     gym_check_env(env.unwrapped, skip_render_check=True)
-    sb3_checker.check_env(env.unwrapped, warn=True)
+    env.close()
+
+
+@pytest.mark.lab
+@pytest.mark.parametrize("task", ["position", "pose"])
+def test_passes_the_sb3_env_checker(xml_file, sb3_check_env, task):
+    env = checked_env(xml_file, task)
+    sb3_check_env(env.unwrapped, warn=True)
     env.close()
 
 

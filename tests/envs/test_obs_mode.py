@@ -4,16 +4,16 @@ import warnings
 
 import numpy as np
 import pytest
-from stable_baselines3.common.env_checker import check_env as sb3_check_env
 
 from drrac_gym.envs import ENV_SPECS
 
 ENVS = list(ENV_SPECS)
 
 
+@pytest.mark.lab
 @pytest.mark.parametrize("env_id", ENVS)
 @pytest.mark.parametrize("obs_mode", ["flat", "dict"])
-def test_sb3_checker_passes_without_warnings(make_env, env_id, obs_mode):
+def test_sb3_checker_passes_without_warnings(make_env, sb3_check_env, env_id, obs_mode):
     env = make_env(env_id, obs_mode=obs_mode)
     with warnings.catch_warnings():
         warnings.simplefilter("error")
@@ -53,7 +53,7 @@ def test_compute_reward_equals_the_step_reward_for_any_goal(make_env, env_id, co
     env = make_env(env_id, obs_mode="dict", controller=controller, max_speed=None).unwrapped
     rng = np.random.default_rng(0)
     env.reset(seed=5)
-    goal = env.goal.copy()
+    goal, q0 = env.goal.copy(), env.data.qpos.copy()
     # Mostly the goal itself (arrivals at the boundary under DARAC: degenerate-speed penalties),
     # then random targets (target-jump penalties).
     far = goal[: env.position_dim] * 1.3 / max(np.linalg.norm(goal[: env.position_dim]), 1e-9)
@@ -62,8 +62,9 @@ def test_compute_reward_equals_the_step_reward_for_any_goal(make_env, env_id, co
     )
     actions = [push] * 12 + list(rng.uniform(-1, 1, (8, *env.action_space.shape)))
     first = _rollout(env, None, actions)
-    other_goal = env.task.sample_goal(env.np_random, env.robot, env.unreachable_fraction,
-                                      env.data.qpos.copy())
+    # Drawn for the episode's start (from the end state, which may press on a joint limit, a v1
+    # goal can take its 1000 tries).
+    other_goal = env.task.sample_goal(env.np_random, env.robot, env.unreachable_fraction, q0)
     second = _rollout(env, other_goal, actions)
     assert len(first) == len(second)
     achieved = np.array([obs["achieved_goal"] for obs, _, _ in first])

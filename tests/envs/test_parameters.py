@@ -12,7 +12,6 @@ from gymnasium.envs.registration import load_env_creator
 
 from drrac_gym import ENV_SPECS
 from drrac_gym.baselines import BASELINES
-from drrac_gym.evaluation import EvalConfig
 from drrac_gym.validation import keyword_arguments
 
 
@@ -31,17 +30,22 @@ def documented_arguments(cls):
     return names
 
 
-DOCUMENTED = [*(env_class(e) for e in ENV_SPECS), EvalConfig]
-
-
-@pytest.mark.parametrize("cls", DOCUMENTED, ids=lambda c: c.__name__)
-def test_arguments_table_matches_the_constructor(cls):
+def assert_arguments_table_matches_the_constructor(cls):
     documented = documented_arguments(cls)
     assert len(documented) == len(set(documented)), "documented twice"
     assert set(documented) == set(keyword_arguments(cls))
 
 
-def test_eval_config_fields_are_its_keyword_arguments():
+@pytest.mark.parametrize("env_id", ENV_SPECS)
+def test_arguments_table_matches_the_constructor(env_id):
+    assert_arguments_table_matches_the_constructor(env_class(env_id))
+
+
+@pytest.mark.lab
+def test_eval_config_documents_its_fields_which_are_its_keyword_arguments():
+    from drrac_gym.evaluation import EvalConfig
+
+    assert_arguments_table_matches_the_constructor(EvalConfig)
     assert keyword_arguments(EvalConfig) == [f.name for f in dataclasses.fields(EvalConfig)]
 
 

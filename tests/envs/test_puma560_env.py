@@ -6,7 +6,6 @@ import gymnasium as gym
 import numpy as np
 import pytest
 from gymnasium.utils.env_checker import check_env
-from stable_baselines3.common.env_checker import check_env as sb3_check_env
 
 from drrac_gym.control.rotations import mat_to_quat
 from drrac_gym.envs.arm_env import CONTROLLERS
@@ -28,10 +27,15 @@ def pose(q):
 
 @pytest.mark.parametrize("env_id", ENVS)
 @pytest.mark.parametrize("controller", CONTROLLERS)
-def test_passes_gymnasium_and_sb3_checkers(make_env, env_id, controller):
-    env = make_env(env_id, controller=controller)
-    check_env(env.unwrapped, skip_render_check=True)
-    sb3_check_env(env.unwrapped, warn=False)
+def test_passes_the_gymnasium_checker(make_env, env_id, controller):
+    check_env(make_env(env_id, controller=controller).unwrapped, skip_render_check=True)
+
+
+@pytest.mark.lab
+@pytest.mark.parametrize("env_id", ENVS)
+@pytest.mark.parametrize("controller", CONTROLLERS)
+def test_passes_the_sb3_checker(make_env, sb3_check_env, env_id, controller):
+    sb3_check_env(make_env(env_id, controller=controller).unwrapped, warn=False)
 
 
 @pytest.mark.parametrize("env_id", ENVS)

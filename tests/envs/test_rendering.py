@@ -42,7 +42,7 @@ def centroid(mask):
 
 
 @pytest.mark.parametrize("env_id, camera", CASES)
-def test_frame_shape_markers_and_motion(make_env, env_id, camera):
+def test_frame_shape_markers_and_motion(make_env, offscreen_gl, env_id, camera):
     env = make_env(env_id, render_mode="rgb_array", width=320, height=240, camera=camera)
     first_goal, second_goal = GOALS[env.unwrapped.position_dim]
     env.reset(seed=0, options={"goal": goal_option(env, first_goal)})
@@ -67,7 +67,7 @@ def test_frame_shape_markers_and_motion(make_env, env_id, camera):
 
 @pytest.mark.parametrize("env_id, size", [("drrac_gym/TwoLink-v0", (1600, 1200)),
                                           ("drrac_gym/Puma560Position-v0", (1280, 720))])
-def test_non_default_frame_sizes(make_env, env_id, size):
+def test_non_default_frame_sizes(make_env, offscreen_gl, env_id, size):
     width, height = size  # 1280 × 720 fits the XML's 1280 × 960 buffer; 1600 × 1200 grows it
     env = make_env(env_id, render_mode="rgb_array", width=width, height=height)
     env.reset(seed=0)
@@ -83,7 +83,7 @@ def test_unknown_camera_is_rejected_naming_the_cameras(camera):
 
 
 @pytest.mark.parametrize("env_id", ENVS)
-def test_no_renderer_without_render_mode_and_close_is_idempotent(make_env, env_id):
+def test_no_renderer_without_render_mode_and_close_is_idempotent(make_env, offscreen_gl, env_id):
     env = make_env(env_id)
     env.reset(seed=0)
     assert env.unwrapped._renderer is None

@@ -6,7 +6,6 @@ import gymnasium as gym
 import numpy as np
 import pytest
 from gymnasium.utils.env_checker import check_env
-from stable_baselines3.common.env_checker import check_env as sb3_check_env
 
 from drrac_gym.control import LinWuDamping
 from drrac_gym.envs.arm_env import CONTROLLERS
@@ -18,10 +17,14 @@ TICK_KEYS = {"time", "ee", "qpos", "qvel", "sigma_min", "degenerate_speed", "tor
 
 
 @pytest.mark.parametrize("controller", CONTROLLERS)
-def test_passes_gymnasium_and_sb3_checkers(make_env, controller):
-    env = make_env(controller=controller)
-    check_env(env.unwrapped, skip_render_check=True)
-    sb3_check_env(env.unwrapped, warn=False)
+def test_passes_the_gymnasium_checker(make_env, controller):
+    check_env(make_env(controller=controller).unwrapped, skip_render_check=True)
+
+
+@pytest.mark.lab
+@pytest.mark.parametrize("controller", CONTROLLERS)
+def test_passes_the_sb3_checker(make_env, sb3_check_env, controller):
+    sb3_check_env(make_env(controller=controller).unwrapped, warn=False)
 
 
 def test_info_keys_and_types_follow_the_contract(make_env):
