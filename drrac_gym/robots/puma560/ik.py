@@ -144,7 +144,8 @@ def ik_pose(p_wc, R, arm: str = "right", elbow: str = "up", wrist: str = "noflip
 
 
 class Puma560Kinematics:
-    """Object interface to this module's functions (for code that wants a robot object)."""
+    """Object interface to the kinematics (:mod:`~drrac_gym.robots.puma560.kinematics`) and
+    this module's IK (for code that wants a robot object)."""
 
     qlim = QLIM
     qz, qr, qs, qn = QZ, QR, QS, QN

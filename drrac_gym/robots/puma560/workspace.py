@@ -24,7 +24,7 @@ class Puma560WristWorkspace:
     arm plane's normal offset); the outer sphere is the stretched-arm singularity. (r_min is
     only 0.48 mm here, so the inner sphere barely pokes out of the cylinder at z ≈ 0.)
 
-    Joint limits (Wang & Chen, in :data:`QLIM`) shrink it. Most of all q3 ∈ [−225°, 45°]:
+    Joint limits (Wang & Chen, :data:`~drrac_gym.robots.puma560.params.QLIM`) shrink it. Most of all q3 ∈ [−225°, 45°]:
     q3 + φ ∈ [−137.7°, 132.3°], so the elbow cannot fold far and points with
     ‖(ρ, z)‖ < 0.312 m (a ball-like core around the shoulder; 0.349 m on the branches with
     q3 + φ > 0: right-down, left-up) are unreachable instead of r_min = 0.5 mm; q2 ∈ [−45°, 225°] removes
@@ -32,7 +32,8 @@ class Puma560WristWorkspace:
     (the other branch covers it). By sampling, about 7 % of the shell within 0.9 m is lost. This
     class ignores the limits (the paper's workspace boundary is the kinematic one, and its
     experiments lie where the limits do not bind); check a configuration with
-    :func:`within_limits`.
+    :func:`~drrac_gym.robots.puma560.ik.within_limits`, the set within them is
+    :class:`~drrac_gym.robots.puma560.limits.Puma560LimitedWorkspace`.
     """
 
     def __init__(self) -> None:
