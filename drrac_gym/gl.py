@@ -14,6 +14,7 @@ saying what to do.
 
 from __future__ import annotations
 
+import ctypes.util
 import os
 import re
 import sys
@@ -44,8 +45,6 @@ def headless_gl_default(environ: MutableMapping[str, str] = os.environ) -> str |
     if (environ.get("MUJOCO_GL") or not sys.platform.startswith("linux")
             or environ.get("DISPLAY") or environ.get("WAYLAND_DISPLAY")):
         return None
-    import ctypes.util
-
     for backend, library in HEADLESS_BACKENDS:
         if ctypes.util.find_library(library):
             environ["MUJOCO_GL"] = backend
@@ -57,7 +56,7 @@ def _glfw_problem() -> str | None:
     """Why GLFW cannot initialise in this process (GLFW's own message), or None if it can.
     Leaves GLFW initialised when it can (MuJoCo's viewer initialises it again, a no-op)."""
     try:
-        import glfw
+        import glfw  # optional: the GLFW backend's package, probed only for a window
     except (ImportError, OSError) as err:  # not installed, or its library failing to load
         return f"the glfw package is unavailable ({err})"
     with warnings.catch_warnings(record=True) as caught:
@@ -89,7 +88,7 @@ def require_offscreen_backend() -> None:
     """Raise :class:`~drrac_gym.errors.RenderingUnavailableError` if MuJoCo's offscreen renderer
     uses GLFW (``MUJOCO_GL`` unset or ``glfw`` when MuJoCo was imported) and GLFW has no display:
     the case of ``mujoco`` imported before ``drrac_gym`` on a headless machine."""
-    import mujoco
+    import mujoco  # deferred: importing it here first would fix MUJOCO_GL before the default
 
     context = getattr(mujoco, "GLContext", None)
     if context is None or not getattr(context, "__module__", "").startswith("mujoco.glfw"):

@@ -41,7 +41,7 @@ def _load() -> tuple[Callable[..., None] | None, str | None]:
     if os.environ.get(PURE_PYTHON_VARIABLE, "") not in ("", "0"):
         return None, f"{PURE_PYTHON_VARIABLE}={os.environ[PURE_PYTHON_VARIABLE]} is set"
     try:
-        from drrac_gym.control import _tick
+        from drrac_gym.control import _tick  # optional: the C extension may not be built
     except ImportError as err:
         return None, f"the C extension drrac_gym.control._tick was not built ({err})"
     if _tick.header_version() != mujoco.mj_version():

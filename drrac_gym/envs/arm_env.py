@@ -34,6 +34,7 @@ from drrac_gym.control import (
     kernel,
 )
 from drrac_gym.control.rotations import quat_to_mat
+from drrac_gym.envs import rendering as r
 from drrac_gym.envs.batch_step import MUJOCO_WARNINGS, command, observe, outcome
 from drrac_gym.errors import InvalidArgumentError
 from drrac_gym.gl import require_display
@@ -289,9 +290,7 @@ class ArmEnv(gym.Env):
             gym.logger.warn("render() called without a render_mode; pass render_mode= to make()")
             return None
         if self._renderer is None:
-            from drrac_gym.envs.rendering import ArmRenderer
-
-            self._renderer = ArmRenderer(
+            self._renderer = r.ArmRenderer(
                 self.model, self.data, self.render_mode, self.width, self.height, self.camera
             )
         return self._renderer.render(self._scene_markers())
@@ -384,8 +383,6 @@ class ArmEnv(gym.Env):
     def _scene_markers(self) -> list:
         """Goal (green), commanded target (yellow), the end-effector trail and the robot's
         workspace outline."""
-        from drrac_gym.envs import rendering as r
-
         size, base = self.robot.marker_size, np.asarray(self.robot.base_position, dtype=float)
         markers = [r.sphere(self._to_world(self.goal), size, r.GOAL_RGBA),
                    r.sphere(self._to_world(self.target), 0.75 * size, r.TARGET_RGBA)]

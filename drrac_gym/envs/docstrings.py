@@ -4,8 +4,13 @@ version history; :func:`document` fills them into an env class's docstring."""
 
 from __future__ import annotations
 
+import inspect
+import re
 from collections.abc import Mapping, Sequence
 
+from gymnasium.envs.registration import load_env_creator
+
+from drrac_gym.envs import ENV_SPECS
 from drrac_gym.metrics import SETTLE_TOLERANCE
 
 __all__ = ["COMMON_ARGUMENTS", "SUCCESS", "V0_HISTORY", "arguments_table", "document", "env_page"]
@@ -89,13 +94,6 @@ def env_page(env_id: str) -> str:
     """The docs-site page (Markdown) of the registered env ``env_id``, from its docstring: what
     ``help(gym.make(env_id).unwrapped)`` shows, with reST markup turned into Markdown
     (``` ``x`` ``` into `` `x` ``, a cross-reference to another env into a link to its page)."""
-    import inspect
-    import re
-
-    from gymnasium.envs.registration import load_env_creator
-
-    from drrac_gym.envs import ENV_SPECS
-
     entry_point, max_steps = ENV_SPECS[env_id]
     cls = load_env_creator(entry_point)
     pages = {load_env_creator(ep).__name__: f"{other.split('/')[1]}.md"

@@ -92,7 +92,7 @@ class ArmRenderer:
             model.vis.global_.offheight = max(model.vis.global_.offheight, height)
             self._renderer = mujoco.Renderer(model, height=height, width=width, max_geom=4000)
         else:
-            from mujoco import viewer
+            from mujoco import viewer  # deferred: it needs GLFW and a display (human mode)
 
             self._viewer = viewer.launch_passive(model, data)
             if camera != -1:  # start on the env's camera; the viewer's Esc frees it

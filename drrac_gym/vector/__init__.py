@@ -12,7 +12,7 @@ __all__ = ["AUTORESET_MODES", "ArmVectorEnv", "SB3VecEnv"]
 def __getattr__(name: str) -> Any:
     """``SB3VecEnv`` on first use: it imports Stable-Baselines3 (the ``train`` extra)."""
     if name == "SB3VecEnv":
-        from drrac_gym.vector.sb3 import SB3VecEnv
+        from drrac_gym.vector.sb3 import SB3VecEnv  # the 'train' extra
 
         return SB3VecEnv
     raise AttributeError(f"module {__name__!r} has no attribute {name!r}")
