@@ -10,6 +10,8 @@ PIP_INSTALL := $(PIP) install --quiet --disable-pip-version-check -c constraints
 # Headless rendering backend (egl, osmesa; glfw needs a display). MuJoCo sets PYOPENGL_PLATFORM
 # to match for egl and osmesa: a different PYOPENGL_PLATFORM in the environment breaks it.
 export MUJOCO_GL ?= osmesa
+# The tests compare against the compiled step: a failed C build fails the install here.
+export DRRAC_GYM_REQUIRE_KERNEL ?= 1
 
 .PHONY: demo test test-fast docs bench gif system-deps clean
 

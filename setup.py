@@ -1,10 +1,17 @@
-"""Builds the optional C tick kernel (drrac_gym/control/_tick.c) against the MuJoCo headers of the
-mujoco package; the metadata is in pyproject.toml. Without a C compiler the package installs
-without it and runs the same loop in Python (drrac_gym.control.kernel)."""
+"""Builds the C step (drrac_gym/control/_tick.c with _law.h and _pool.h) against the MuJoCo headers
+of the mujoco package; the metadata is in pyproject.toml.
+
+Without a C compiler (or the headers) the package still installs and runs the same control tick in
+Python (drrac_gym.control.kernel says why; the envs warn once), 3-8 times slower. The install then
+says so loudly rather than in a line of the build log; DRRAC_GYM_REQUIRE_KERNEL=1 makes a failed
+build fail the install instead.
+"""
 
 import os
+import sys
 
 from setuptools import Extension, setup
+from setuptools.command.build_ext import build_ext
 
 
 def _mujoco_include() -> list[str]:
@@ -15,9 +22,38 @@ def _mujoco_include() -> list[str]:
     return [os.path.join(os.path.dirname(mujoco.__file__), "include")]
 
 
-setup(ext_modules=[
-    Extension("drrac_gym.control._tick", ["drrac_gym/control/_tick.c"],
-              depends=["drrac_gym/control/_law.h", "drrac_gym/control/_pool.h"],
-              include_dirs=_mujoco_include(), extra_compile_args=["-O2", "-pthread"],
-              extra_link_args=["-pthread"], optional=True),
-])
+class LoudBuildExt(build_ext):
+    """``build_ext`` that reports a failed build of the optional kernel in a banner."""
+
+    def run(self) -> None:
+        try:
+            super().run()
+        except Exception as err:  # noqa: BLE001 (any build failure is reported, then allowed)
+            self._report(err)
+
+    def build_extension(self, ext: Extension) -> None:
+        try:
+            super().build_extension(ext)
+        except Exception as err:  # noqa: BLE001
+            self._report(err)
+
+    @staticmethod
+    def _report(err: BaseException) -> None:
+        bar = "!" * 78
+        print(f"\n{bar}\ndrrac-gym: the C step (drrac_gym/control/_tick.c) did NOT build:\n  {err}\n"
+              "The envs will run the Python path, 3-8 times slower, and warn once when made.\n"
+              "Install a C compiler (e.g. apt-get install build-essential) and reinstall.\n"
+              f"{bar}\n", file=sys.stderr)
+        if os.environ.get("DRRAC_GYM_REQUIRE_KERNEL", "") not in ("", "0"):
+            raise SystemExit("DRRAC_GYM_REQUIRE_KERNEL is set: the C step must build")
+
+
+setup(
+    ext_modules=[
+        Extension("drrac_gym.control._tick", ["drrac_gym/control/_tick.c"],
+                  depends=["drrac_gym/control/_law.h", "drrac_gym/control/_pool.h"],
+                  include_dirs=_mujoco_include(), extra_compile_args=["-O2", "-pthread"],
+                  extra_link_args=["-pthread"]),
+    ],
+    cmdclass={"build_ext": LoudBuildExt},
+)

@@ -12,6 +12,7 @@ from drrac_gym.agents import hyperparams_path
 from drrac_gym.agents.arguments import TRAINABLE_ALGOS, add_arguments
 from drrac_gym.agents.train import run as train
 from drrac_gym.baselines import BASELINES
+from drrac_gym.control import kernel
 from drrac_gym.envs import ENV_SPECS
 from drrac_gym.envs.arm_env import CONTROLLERS
 from drrac_gym.evaluation import run_cli as evaluate
@@ -26,7 +27,9 @@ DESCRIPTION = ("Singularity-robust resolved-acceleration control (DARAC, DRRAC) 
 
 
 def _list(args: argparse.Namespace) -> int:
-    """The envs, controllers, scripted baselines, shipped policies and hyperparameter files."""
+    """Which path runs the control tick, the envs, controllers, scripted baselines, shipped
+    policies and hyperparameter files."""
+    print(f"control tick: {kernel.status()}")
     print("environments:")
     for env_id in ENV_SPECS:
         print(f"  {env_id}")
