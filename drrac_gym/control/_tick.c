@@ -112,11 +112,12 @@ static void arm_measure(const mjModel *m, mjData *d, int site, int body, int rot
 
 /* The measurement buffer (N rows each): jj (N, 2 rows, nv) = [J_p; J_r; Jdot_p; Jdot_r], xpos (N, 3),
  * xquat (N, 4, rotation tasks only), time (N,), qpos (N, nq), qvel (N, nv), limit (N, nv),
- * unstable (N,). */
+ * unstable (N,), and sigma (N, m): the task Jacobian's singular values at the step's end. */
 typedef struct {
     double *jj, *xpos, *xquat, *time, *qpos, *qvel;
     uint8_t *limit;
     int32_t *unstable;
+    double *sigma;
     int rows, nv, nq;
 } buffer_t;
 
@@ -213,6 +214,14 @@ typedef struct {
     uint8_t *r_limit, *r_valid, *failed;
 } loop_t;
 
+/* The task Jacobian J (m x nd, row-major) over the driven joints, from a measurement. */
+static void task_jacobian(const spec_t *S, const rows_t *r, double *J) {
+    for (int k = 0; k < S->m; k++) {
+        const double *jrow = r->jj + S->task_rows[k] * S->nv;
+        for (int c = 0; c < S->nd; c++) J[k * S->nd + c] = jrow[S->driven[c]];
+    }
+}
+
 /* One arm's command for the tick: task state x (sd), q_dd (nv), and the law's sigma (m),
  * Vt (nd x nd) and rho. Returns 0, or -1 if the law failed (non-finite J or no convergence). */
 static int arm_command(const loop_t *L, const rows_t *r, const double *target, const double *q_hold,
@@ -250,8 +259,8 @@ static int arm_command(const loop_t *L, const rows_t *r, const double *target, c
             jdq += drow[j] * r->qvel[j];
         }
         a[k] = a[k] - S->kd[k] * xdot - jdq;
-        for (int c = 0; c < nd; c++) J[k * nd + c] = jrow[S->driven[c]];
     }
+    task_jacobian(S, r, J);
     for (int c = 0; c < nd; c++) qd[c] = r->qvel[S->driven[c]];
     if (law_svd(J, m, nd, sigma, U, Vt) != 0) return -1;
     *rho = law_rho(&L->law, sigma[m - 1]);
@@ -312,6 +321,10 @@ static void loop_arm(const void *ctx, Py_ssize_t i) {
         }
         L->r_valid[row] = 1;
     }
+    /* sigma of the state the step ends in, for the observation (a J that has none fails) */
+    double J[LAW_MAXM * LAW_MAXN], U[LAW_MAXM * LAW_MAXM], Vt[LAW_MAXN * LAW_MAXN];
+    task_jacobian(S, &r, J);
+    if (law_svd(J, m, nd, L->meas.sigma + i * m, U, Vt) != 0) L->failed[i] = 1;
 }
 
 /* A spec that the kernel can run for arms of nv joints: 0, or -1 with the Python error set. */
@@ -328,9 +341,9 @@ static int check_spec(const spec_t *S, int nv) {
     return ok ? 0 : -1;
 }
 
-#define NRUN 26
+#define NRUN 27
 /* run(spec, models, datas, running, targets, q_hold, jj, xpos, xquat, time, qpos, qvel, limit,
- *     unstable, r_time, r_x, r_qpos, r_qvel, r_sigma, r_vt, r_qacc, r_rho, r_torque, r_limit,
+ *     unstable, sigma, r_time, r_x, r_qpos, r_qvel, r_sigma, r_vt, r_qacc, r_rho, r_torque, r_limit,
  *     r_valid, failed, nthreads): a step's ticks of N arms (see loop_t); spec: a spec_t's bytes;
  * models, datas: uint64 (N,) addresses of each arm's mjModel and mjData (same nq, nv). */
 static PyObject *run(PyObject *self, PyObject *const *args, Py_ssize_t nargs) {
@@ -358,12 +371,12 @@ static PyObject *run(PyObject *self, PyObject *const *args, Py_ssize_t nargs) {
     if (check_spec(S, nv) < 0) goto done;
     int rows = S->rotation ? 6 : 3, sd = S->rotation ? 7 : S->p;
     const Py_ssize_t count[NRUN] = {0, n, n, n, n * sd, n * nv, n * 2 * rows * nv, n * 3, n * 4,
-        n, n * nq, n * nv, n * nv, n, n * T, n * T * sd, n * T * nq, n * T * nv, n * T * m,
+        n, n * nq, n * nv, n * nv, n, n * m, n * T, n * T * sd, n * T * nq, n * T * nv, n * T * m,
         n * T * nd * nd, n * T * nv, n * T, n * T * nv, n * T * nv, n * T, n};
     const Py_ssize_t size[NRUN] = {1, 8, 8, 1, 8, 8, 8, 8, 8, 8, 8, 8, 1, 4, 8, 8, 8, 8, 8, 8, 8,
-                                   8, 8, 1, 1, 1};
+                                   8, 8, 8, 1, 1, 1};
     const char *names[NRUN] = {"spec", "models", "datas", "running", "targets", "q_hold", "jj",
-        "xpos", "xquat", "time", "qpos", "qvel", "limit", "unstable", "r_time", "r_x", "r_qpos",
+        "xpos", "xquat", "time", "qpos", "qvel", "limit", "unstable", "sigma", "r_time", "r_x", "r_qpos",
         "r_qvel", "r_sigma", "r_vt", "r_qacc", "r_rho", "r_torque", "r_limit", "r_valid",
         "failed"};
     if (get_buffers("run", args, b, 2, NRUN, count, size, 6, names, &held) < 0) goto done;
@@ -377,11 +390,11 @@ static PyObject *run(PyObject *self, PyObject *const *args, Py_ssize_t nargs) {
     L.sd = sd, L.nq = nq, L.rows = rows;
     L.running = b[3].buf, L.targets = b[4].buf, L.q_hold = b[5].buf;
     buffer_t meas = {b[6].buf, b[7].buf, b[8].buf, b[9].buf, b[10].buf, b[11].buf, b[12].buf,
-                     b[13].buf, rows, nv, nq};
+                     b[13].buf, b[14].buf, rows, nv, nq};
     L.meas = meas;
-    L.r_time = b[14].buf, L.r_x = b[15].buf, L.r_qpos = b[16].buf, L.r_qvel = b[17].buf;
-    L.r_sigma = b[18].buf, L.r_vt = b[19].buf, L.r_qacc = b[20].buf, L.r_rho = b[21].buf;
-    L.r_torque = b[22].buf, L.r_limit = b[23].buf, L.r_valid = b[24].buf, L.failed = b[25].buf;
+    L.r_time = b[15].buf, L.r_x = b[16].buf, L.r_qpos = b[17].buf, L.r_qvel = b[18].buf;
+    L.r_sigma = b[19].buf, L.r_vt = b[20].buf, L.r_qacc = b[21].buf, L.r_rho = b[22].buf;
+    L.r_torque = b[23].buf, L.r_limit = b[24].buf, L.r_valid = b[25].buf, L.failed = b[26].buf;
     if (run_over_arms("run", loop_arm, &L, n, nthreads) < 0) goto done;
     result = Py_None;
     Py_INCREF(result);
@@ -450,8 +463,9 @@ static PyMethodDef methods[] = {
      "addresses."},
     {"run", (PyCFunction)(void (*)(void))run, METH_FASTCALL,
      "run(spec, models, datas, running, targets, q_hold, jj, xpos, xquat, time, qpos, qvel, "
-     "limit, unstable, r_time, r_x, r_qpos, r_qvel, r_sigma, r_vt, r_qacc, r_rho, r_torque, "
-     "r_limit, r_valid, failed, nthreads): a step's control ticks of N arms, law included."},
+     "limit, unstable, sigma, r_time, r_x, r_qpos, r_qvel, r_sigma, r_vt, r_qacc, r_rho, "
+     "r_torque, r_limit, r_valid, failed, nthreads): a step's control ticks of N arms, law "
+     "included."},
     {"tables", tables, METH_NOARGS,
      "The law, damping and orientation-form names in enum order, spec_t's fields (name, offset, "
      "size) and size, and the largest joint and task-row counts."},

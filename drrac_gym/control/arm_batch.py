@@ -32,7 +32,7 @@ from drrac_gym.errors import InvalidArgumentError
 from .command import task_acceleration
 from .controller import BatchLawResult, ResolvedAccelerationController
 from .damping import LinWuDamping, as_damping
-from .laws import LAW_NAMES
+from .laws import LAW_NAMES, singular_values
 from .spec import ControllerSpec, pack
 from .task_space import PositionSpace, TaskSpace
 
@@ -137,8 +137,8 @@ class BatchArmController:
     """
 
     #: The (N, ...) arrays with one row per arm.
-    ARM_BUFFERS = ("jj", "xpos", "xquat", "time", "qpos", "qvel", "limit", "unstable", "q_hold",
-                   "_torque")
+    ARM_BUFFERS = ("jj", "xpos", "xquat", "time", "qpos", "qvel", "limit", "unstable", "sigma",
+                   "q_hold", "_torque")
 
     def __init__(
         self,
@@ -240,6 +240,7 @@ class BatchArmController:
         self.time, self.qpos, self.qvel = np.zeros(N), np.zeros((N, nq)), np.zeros((N, nv))
         self.limit = np.zeros((N, nv), dtype=np.uint8)
         self.unstable = np.zeros(N, dtype=np.int32)
+        self.sigma = np.zeros((N, ts.dim))
         self._torque = np.zeros((N, nv))
         self._all_driven = self.held.size == 0
         self._driven_ix, self._held_ix = index_of(self.driven), index_of(self.held)
@@ -253,10 +254,13 @@ class BatchArmController:
                           np.array([d._address for d in self.datas], dtype=np.uint64))
 
     # ------------------------------------------------------------------ measurement
-    def gather(self) -> None:
-        """Refill the measurement buffer from every arm's data."""
-        for i in range(self.n_arms):
+    def gather(self, arms: np.ndarray | None = None) -> None:
+        """Refill the measurement buffer from the data of the ``arms`` (indices; default every
+        arm), ``sigma`` included."""
+        arms = np.arange(self.n_arms) if arms is None else np.asarray(arms, dtype=np.intp)
+        for i in arms.tolist():
             self._gather_arm(i)
+        self.sigma[arms] = singular_values(self.task_jacobian(arms))
 
     def _gather_arm(self, i: int) -> None:
         """Arm i's measurement in Python (the kernel's ``measure``, call for call)."""

@@ -26,6 +26,7 @@ import numpy as np
 from . import kernel
 from .arm_batch import BatchArmController, torque_limits
 from .command import row_dot
+from .laws import singular_values
 
 __all__ = ["FAILURE_JOINT_SPEED", "TickLoop", "TickRecords"]
 
@@ -107,8 +108,9 @@ class TickLoop:
     def run(self, targets: np.ndarray, arms: np.ndarray | None = None
             ) -> tuple[TickRecords, np.ndarray]:
         """The step's ticks of the ``arms`` (N,) bool (default all) towards ``targets``
-        (N, state_dim); returns the records (N, T, ...) and which arms failed (N,) bool (those
-        are back at the step's start, with ``ctrl`` zero; arms not run have invalid rows)."""
+        (N, state_dim), leaving the controller's measurement (``sigma`` included) at the state each
+        arm ends in; returns the records (N, T, ...) and which arms failed (N,) bool (those are
+        back at the step's start, with ``ctrl`` zero; arms not run have invalid rows)."""
         ctl, T = self.controller, self.ticks_per_step
         N, nq, nv = ctl.n_arms, ctl.qpos.shape[1], ctl.qvel.shape[1]
         ts = ctl.task_space
@@ -126,18 +128,22 @@ class TickLoop:
             kernel.RUN(self._spec, *ctl.addresses, running,
                        np.ascontiguousarray(targets, dtype=float),
                        ctl.q_hold, ctl.jj, ctl.xpos, ctl.xquat, ctl.time, ctl.qpos, ctl.qvel,
-                       ctl.limit, ctl.unstable, time, x, qpos, qvel, sigma, vt, qacc, rho,
-                       torque, limit, valid, failed, ctl.num_threads)
+                       ctl.limit, ctl.unstable, ctl.sigma, time, x, qpos, qvel, sigma, vt, qacc,
+                       rho, torque, limit, valid, failed, ctl.num_threads)
         else:
             self._python_ticks(running, targets, failed, time, x, qpos, qvel, sigma, vt, qacc,
                                rho, torque, limit, valid)
+            done = np.flatnonzero(running & ~failed)
+            if done.size:
+                ctl.sigma[done] = singular_values(ctl.task_jacobian(done))
         if failed.any():
-            for i in np.flatnonzero(failed).tolist():
+            restored = np.flatnonzero(failed)
+            for i in restored.tolist():
                 m, d = ctl.models[i], ctl.datas[i]
                 mujoco.mj_setState(m, d, self._saved[i], self._state_spec)
                 d.ctrl[:] = 0.0
                 mujoco.mj_forward(m, d)
-            ctl.gather()
+            ctl.gather(restored)
         return self._records(valid, time, x, qpos, qvel, sigma, vt, qacc, rho, torque, limit), failed
 
     def _python_ticks(self, running, targets, failed, time, x, qpos, qvel, sigma, vt, qacc, rho,

@@ -217,7 +217,8 @@ class ArmEnv(gym.Env):
         mujoco.mj_forward(self.model, self.data)
         self.goal = goal
         self.optimal_distance = self.workspace.distance(goal[: self.position_dim])
-        self.target = self.controller.measure()[0].copy()
+        self.controller.gather()
+        self.target = self.controller.measure(gather=False)[0].copy()
         obs, info = self._observe(numerical_failure=False)
         info["action_clipped"] = False
         if self.report_joint_limits:

@@ -21,7 +21,7 @@ from typing import Any
 import mujoco
 import numpy as np
 
-from drrac_gym.control import BatchArmController, TickRecords, singular_values
+from drrac_gym.control import BatchArmController, TickRecords
 from drrac_gym.control.command import row_dot
 
 #: A sub-env: an :class:`~drrac_gym.envs.arm_env.ArmEnv` (which calls these functions; typed
@@ -66,7 +66,7 @@ def observe(envs: Sequence[ArmEnv], ctl: BatchArmController, rows: slice | np.nd
     first = envs[0]
     task, p = first.task, first.position_dim
     x = ctl.task_space.state(ctl.xpos[rows], ctl.xquat[rows], ctl.base)
-    sigma = singular_values(ctl.task_jacobian(rows))  # one LAPACK gesdd per arm, in one call
+    sigma = ctl.sigma[rows].copy()  # of the state the step ended in (measured with it)
     sigma_min = sigma[:, -1]
     qpos, qvel = ctl.qpos[rows], ctl.qvel[rows]
     goals = _stack([env.goal for env in envs]).copy()

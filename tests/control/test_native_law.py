@@ -92,7 +92,8 @@ def _run_arguments(env, spec):
                np.zeros((T, n)), np.zeros((T, n), dtype=bool), np.zeros(T, dtype=bool),
                np.zeros(1, dtype=bool)]
     return [spec, *ctl.addresses, np.ones(1, dtype=bool), env.target[None], ctl.q_hold, ctl.jj,
-            ctl.xpos, ctl.xquat, ctl.time, ctl.qpos, ctl.qvel, ctl.limit, ctl.unstable, *records, 1]
+            ctl.xpos, ctl.xquat, ctl.time, ctl.qpos, ctl.qvel, ctl.limit, ctl.unstable, ctl.sigma,
+            *records, 1]
 
 
 @pytest.mark.parametrize("field, value", [("law", 7), ("damping", -1), ("m", 0), ("nv", 5),
@@ -116,7 +117,7 @@ def test_run_rejects_a_spec_of_another_size_and_wrong_buffers():
     args = _run_arguments(env, spec)
     with pytest.raises(ValueError, match="bad spec size"):
         RUN(*_run_arguments(env, spec[:-8]))
-    with pytest.raises(TypeError, match="27 arguments"):
+    with pytest.raises(TypeError, match="28 arguments"):
         RUN(*args[:-1])
     bad = list(args)
     bad[4] = env.target[None].astype(np.float32)
@@ -125,4 +126,6 @@ def test_run_rejects_a_spec_of_another_size_and_wrong_buffers():
     time = env.data.time
     RUN(*args)
     assert env.data.time == pytest.approx(time + env.dt)
+    np.testing.assert_allclose(env.controller.sigma[0], np.linalg.svd(
+        env.controller.task_jacobian(slice(None))[0], compute_uv=False), rtol=1e-13)
     assert env.tick_loop.compiled
