@@ -16,7 +16,7 @@ export DRRAC_GYM_REQUIRE_KERNEL ?= 1
 .PHONY: demo test test-fast docs bench gif system-deps clean
 
 # What an install of drrac-gym depends on (a change reinstalls).
-INSTALL_INPUTS := pyproject.toml setup.py drrac_gym/control/_tick.c drrac_gym/control/_law.h drrac_gym/control/_pool.h constraints.txt
+INSTALL_INPUTS := pyproject.toml setup.py drrac_gym/control/_tick.c drrac_gym/control/_law.h drrac_gym/control/_pool.h drrac_gym/control/_torque.h constraints.txt
 
 # A venv (.venv, .venv-fast) with an up-to-date pip.
 %/bin/python:

@@ -51,7 +51,8 @@ class LoudBuildExt(build_ext):
 setup(
     ext_modules=[
         Extension("drrac_gym.control._tick", ["drrac_gym/control/_tick.c"],
-                  depends=["drrac_gym/control/_law.h", "drrac_gym/control/_pool.h"],
+                  depends=["drrac_gym/control/_law.h", "drrac_gym/control/_pool.h",
+                           "drrac_gym/control/_torque.h"],
                   include_dirs=_mujoco_include(), extra_compile_args=["-O2", "-pthread"],
                   extra_link_args=["-pthread"]),
     ],

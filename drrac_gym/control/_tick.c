@@ -31,6 +31,7 @@
 #include <mujoco/mujoco.h>
 
 #include "_law.h"
+#include "_torque.h"
 #include "_pool.h"
 
 typedef void (*step_fn)(const mjModel *m, mjData *d);
@@ -40,6 +41,7 @@ typedef void (*jac_site_fn)(const mjModel *m, const mjData *d, mjtNum *jacp, mjt
 typedef void (*jac_dot_fn)(const mjModel *m, const mjData *d, mjtNum *jacp, mjtNum *jacr,
                            const mjtNum point[3], int body);
 typedef void (*mat2quat_fn)(mjtNum quat[4], const mjtNum mat[9]);
+typedef void (*solvem_fn)(const mjModel *m, mjData *d, mjtNum *x, const mjtNum *y, int n);
 
 static step_fn step1 = NULL;
 static step_fn step2 = NULL;
@@ -47,11 +49,13 @@ static mulm_fn mul_m = NULL;
 static jac_site_fn jac_site = NULL;
 static jac_dot_fn jac_dot = NULL;
 static mat2quat_fn mat2quat = NULL;
+static solvem_fn solve_m = NULL;
 
 static PyObject *bind(PyObject *self, PyObject *args) {
-    unsigned long long a[6];
-    if (!PyArg_ParseTuple(args, "KKKKKK", &a[0], &a[1], &a[2], &a[3], &a[4], &a[5])) return NULL;
-    for (int i = 0; i < 6; i++) {
+    unsigned long long a[7];
+    if (!PyArg_ParseTuple(args, "KKKKKKK", &a[0], &a[1], &a[2], &a[3], &a[4], &a[5], &a[6]))
+        return NULL;
+    for (int i = 0; i < 7; i++) {
         if (!a[i]) {
             PyErr_SetString(PyExc_ValueError, "bind: null function address");
             return NULL;
@@ -63,22 +67,95 @@ static PyObject *bind(PyObject *self, PyObject *args) {
     jac_site = (jac_site_fn)(uintptr_t)a[3];
     jac_dot = (jac_dot_fn)(uintptr_t)a[4];
     mat2quat = (mat2quat_fn)(uintptr_t)a[5];
+    solve_m = (solvem_fn)(uintptr_t)a[6];
     Py_RETURN_NONE;
 }
 
-/* One arm's tick of physics: nsub x (mj_step2, mj_step1) under tau = M(q) qdd + f, recomputed
- * at every step or held from the first; the first step's tau goes to `torque` (nv). */
+/* One tick's torque handling for one arm (_torque.h): the mode, the limits (NULL: none), the
+ * qp's least-squares rows A (rows x nv) and b of the tick and its active set (warm start in,
+ * result out), and what the tick's first physics step did: scale s, active joints, fallback. */
+typedef struct {
+    int mode, qp, max_iter, rows;
+    const double *limit;
+    double A[QP_ROWS * LAW_MAXN], b[QP_ROWS];
+    int8_t *active;
+    double scale;
+    int32_t nactive;
+    uint8_t fallback;
+} torque_t;
+
+/* tau into d->ctrl: M(q) qdd + f made to fit the limits (drrac_gym.control.arm_batch's
+ * _apply_torque, step for step); the step's scale, active joints and fallback into *t. */
+static void apply_torque(const mjModel *m, mjData *d, const double *qdd, torque_t *t) {
+    int nv = m->nv;
+    double a[LAW_MAXN];
+    mul_m(m, d, d->ctrl, qdd);
+    if (!t->limit || t->mode == TORQUE_CLIP) {
+        for (int j = 0; j < nv; j++) d->ctrl[j] += d->qfrc_bias[j];
+        return;
+    }
+    const double *h = d->qfrc_bias, *limit = t->limit;
+    int over = 0, solved = 0, infeasible = 0;
+    memcpy(a, d->ctrl, (size_t)nv * sizeof(double));
+    for (int j = 0; j < nv; j++) {
+        d->ctrl[j] += h[j];
+        over |= fabs(d->ctrl[j]) > limit[j];
+        infeasible |= fabs(h[j]) > limit[j];
+    }
+    t->scale = 1.0, t->nactive = 0, t->fallback = 0;
+    if (!over) return;
+    if (t->qp && !infeasible) {
+        double Minv[LAW_MAXN * LAW_MAXN], eye[LAW_MAXN * LAW_MAXN], H[LAW_MAXN * LAW_MAXN];
+        double g[LAW_MAXN], x[LAW_MAXN];
+        int8_t active[LAW_MAXN];
+        memset(eye, 0, sizeof eye);
+        for (int j = 0; j < nv; j++) eye[j * nv + j] = 1.0;
+        solve_m(m, d, Minv, eye, nv);
+        qp_problem(Minv, h, t->A, t->b, t->rows, nv, H, g);
+        memcpy(active, t->active, (size_t)nv);
+        solved = box_qp(H, g, limit, nv, active, t->max_iter, x) > 0;
+        t->fallback = !solved;
+        if (solved) {
+            memcpy(d->ctrl, x, (size_t)nv * sizeof(double));
+            memcpy(t->active, active, (size_t)nv);
+            for (int j = 0; j < nv; j++) t->nactive += active[j] != 0;
+        }
+    }
+    if (!solved) {
+        double s = torque_scale(a, h, limit, nv);
+        if (s < 0.0) {
+            t->fallback = 1;
+            for (int j = 0; j < nv; j++) {
+                double v = a[j] + h[j];
+                d->ctrl[j] = v > limit[j] ? limit[j] : v < -limit[j] ? -limit[j] : v;
+            }
+        } else {
+            t->scale = s;
+            for (int j = 0; j < nv; j++) d->ctrl[j] = h[j] + s * a[j];
+        }
+    }
+}
+
+/* One arm's tick of physics: nsub x (mj_step2, mj_step1) under the torque of apply_torque,
+ * recomputed at every step or held from the first; the first step's tau goes to `torque` (nv),
+ * and its handling stays in *t. */
 static void arm_physics(const mjModel *m, mjData *d, const double *qdd, double *torque, long nsub,
-                        int recompute) {
+                        int recompute, torque_t *t) {
+    double scale = 1.0;
+    int32_t nactive = 0;
+    uint8_t fallback = 0;
     for (long s = 0; s < nsub; s++) {
         if (s == 0 || recompute) {
-            mul_m(m, d, d->ctrl, qdd);
-            for (int j = 0; j < m->nv; j++) d->ctrl[j] += d->qfrc_bias[j];
-            if (s == 0) memcpy(torque, d->ctrl, (size_t)m->nv * sizeof(double));
+            apply_torque(m, d, qdd, t);
+            if (s == 0) {
+                memcpy(torque, d->ctrl, (size_t)m->nv * sizeof(double));
+                scale = t->scale, nactive = t->nactive, fallback = t->fallback;
+            }
         }
         step2(m, d);
         step1(m, d);
     }
+    t->scale = scale, t->nactive = nactive, t->fallback = fallback;
 }
 
 /* One arm's measurement: its rows of the buffer (jj, xpos, xquat, time, qpos, qvel, limit,
@@ -190,13 +267,15 @@ static int run_over_arms(const char *fn, arm_fn f, const void *ctx, Py_ssize_t n
  * site and its body, nsub physics steps per tick, recompute (torque hold "physics"), ticks per
  * call; task_rows (m), driven (nd), held (nv - nd), axes (p); the damping parameters, dt [s],
  * Wampler-Leifer's C [1/s], max_speed [m/s], hold_kp [1/s^2], hold_kd [1/s], the base position
- * (3) [m], the failure speed squared [(rad/s)^2], and the gains kp (m) [1/s^2], kd (m) [1/s]. */
+ * (3) [m], the failure speed squared [(rad/s)^2], the gains kp (m) [1/s^2], kd (m) [1/s]; the
+ * torque mode (_torque.h), whether the motors are limited, their limits (nv) [N m], and the qp's
+ * iteration bound. */
 typedef struct {
     int32_t law, damping, form, rotation, m, nd, nv, p, speed_limited, site, body, nsub,
-        recompute, ticks;
+        recompute, ticks, torque_mode, limited, qp_max_iter;
     int32_t task_rows[LAW_MAXM], driven[LAW_MAXN], held[LAW_MAXN], axes[3];
     double dparam[3], dt, c, max_speed, hold_kp, hold_kd, base[3], fail2;
-    double kp[LAW_MAXM], kd[LAW_MAXM];
+    double kp[LAW_MAXM], kd[LAW_MAXM], limit[LAW_MAXN];
 } spec_t;
 
 typedef struct {
@@ -212,6 +291,12 @@ typedef struct {
      * qacc (nv), rho, torque (nv), limit (nv), valid */
     double *r_time, *r_x, *r_qpos, *r_qvel, *r_sigma, *r_vt, *r_qacc, *r_rho, *r_torque;
     uint8_t *r_limit, *r_valid, *failed;
+    /* the torque handling: per tick (N, ticks) scale, active joints, fallback; the qp's active
+     * sets (N, nv), its warm start */
+    double *r_scale;
+    int32_t *r_active;
+    uint8_t *r_fallback;
+    int8_t *active_set;
 } loop_t;
 
 /* The task Jacobian J (m x nd, row-major) over the driven joints, from a measurement. */
@@ -225,7 +310,8 @@ static void task_jacobian(const spec_t *S, const rows_t *r, double *J) {
 /* One arm's command for the tick: task state x (sd), q_dd (nv), and the law's sigma (m),
  * Vt (nd x nd) and rho. Returns 0, or -1 if the law failed (non-finite J or no convergence). */
 static int arm_command(const loop_t *L, const rows_t *r, const double *target, const double *q_hold,
-                       double *x, double *qdd, double *sigma, double *Vt, double *rho) {
+                       double *x, double *qdd, double *sigma, double *Vt, double *rho,
+                       torque_t *t) {
     const spec_t *S = L->spec;
     int m = S->m, nd = S->nd, nv = S->nv, p = S->p, rows = L->rows;
     double e[LAW_MAXM], a[LAW_MAXM], J[LAW_MAXM * LAW_MAXN], U[LAW_MAXM * LAW_MAXM];
@@ -272,6 +358,22 @@ static int arm_command(const loop_t *L, const rows_t *r, const double *target, c
         int j = S->held[h];
         qdd[j] = S->hold_kp * (q_hold[j] - r->qpos[j]) - S->hold_kd * r->qvel[j];
     }
+    if (t->qp) { /* A = [J S_d; rho S_d; S_h], b = [a*; -rho w; qdd_h*] (arm_batch._qp_rows) */
+        double rq = *rho > QP_MIN_RHO ? *rho : QP_MIN_RHO;
+        memset(t->A, 0, (size_t)t->rows * nv * sizeof(double));
+        for (int k = 0; k < m; k++) {
+            for (int c = 0; c < nd; c++) t->A[k * nv + S->driven[c]] = J[k * nd + c];
+            t->b[k] = a[k];
+        }
+        for (int c = 0; c < nd; c++) {
+            t->A[(m + c) * nv + S->driven[c]] = rq;
+            t->b[m + c] = rate ? -rq * w[c] : 0.0;
+        }
+        for (int h = 0; h < nv - nd; h++) {
+            t->A[(m + nd + h) * nv + S->held[h]] = 1.0;
+            t->b[m + nd + h] = qdd[S->held[h]];
+        }
+    }
     return 0;
 }
 
@@ -296,11 +398,17 @@ static void loop_arm(const void *ctx, Py_ssize_t i) {
     if (!L->running[i]) return;
     const double *target = L->targets + i * sd, *q_hold = L->q_hold + i * nv;
     double next[LAW_MAXN];
+    torque_t t;
+    t.mode = S->torque_mode, t.max_iter = S->qp_max_iter, t.rows = m + nv;
+    t.limit = S->limited ? S->limit : NULL;
+    t.qp = t.limit && S->torque_mode == TORQUE_QP && LAWS[S->law].damped;
+    t.active = L->active_set + i * nv;
+    t.scale = 1.0, t.nactive = 0, t.fallback = 0;
     for (int k = 0; k < T; k++) {
         Py_ssize_t row = i * T + k;
         double *x = L->r_x + row * sd, *qdd = L->r_qacc + row * nv;
         int bad = arm_command(L, &r, target, q_hold, x, qdd, L->r_sigma + row * m,
-                              L->r_vt + row * nd * nd, L->r_rho + row);
+                              L->r_vt + row * nd * nd, L->r_rho + row, &t);
         if (!bad) {
             for (int j = 0; j < nv; j++) next[j] = r.qvel[j] + L->law.dt * qdd[j];
             bad = !(norm2(next, nv) < S->fail2);
@@ -313,7 +421,8 @@ static void loop_arm(const void *ctx, Py_ssize_t i) {
         memcpy(L->r_qpos + row * nq, r.qpos, (size_t)nq * sizeof(double));
         memcpy(L->r_qvel + row * nv, r.qvel, (size_t)nv * sizeof(double));
         memcpy(L->r_limit + row * nv, r.limit, (size_t)nv);
-        arm_physics(mod, d, qdd, L->r_torque + row * nv, S->nsub, S->recompute);
+        arm_physics(mod, d, qdd, L->r_torque + row * nv, S->nsub, S->recompute, &t);
+        L->r_scale[row] = t.scale, L->r_active[row] = t.nactive, L->r_fallback[row] = t.fallback;
         arm_measure(mod, d, S->site, S->body, S->rotation, &r);
         if (!(norm2(r.qvel, nv) < S->fail2) || *r.unstable != bad0) {
             L->failed[i] = 1;
@@ -332,7 +441,8 @@ static int check_spec(const spec_t *S, int nv) {
     int ok = S->law >= 0 && S->law < LAW_COUNT && S->damping >= 0 && S->damping < DAMPING_COUNT
         && S->form >= FORM_NONE && S->form < FORM_COUNT && S->m >= 1 && S->m <= LAW_MAXM
         && S->nd >= S->m && S->nd <= nv && S->nv == nv && nv <= LAW_MAXN && S->p >= 1
-        && S->p <= 3 && S->ticks >= 1 && S->nsub >= 1 && (S->form == FORM_NONE) == !S->rotation;
+        && S->p <= 3 && S->ticks >= 1 && S->nsub >= 1 && (S->form == FORM_NONE) == !S->rotation
+        && S->torque_mode >= 0 && S->torque_mode < TORQUE_COUNT && S->qp_max_iter >= 1;
     for (int k = 0; ok && k < S->m; k++) ok = S->task_rows[k] >= 0 && S->task_rows[k] < 6;
     for (int k = 0; ok && k < S->nd; k++) ok = S->driven[k] >= 0 && S->driven[k] < nv;
     for (int k = 0; ok && k < nv - S->nd; k++) ok = S->held[k] >= 0 && S->held[k] < nv;
@@ -341,10 +451,10 @@ static int check_spec(const spec_t *S, int nv) {
     return ok ? 0 : -1;
 }
 
-#define NRUN 27
+#define NRUN 31
 /* run(spec, models, datas, running, targets, q_hold, jj, xpos, xquat, time, qpos, qvel, limit,
- *     unstable, sigma, r_time, r_x, r_qpos, r_qvel, r_sigma, r_vt, r_qacc, r_rho, r_torque, r_limit,
- *     r_valid, failed, nthreads): a step's ticks of N arms (see loop_t); spec: a spec_t's bytes;
+ *     unstable, sigma, active_set, r_time, r_x, r_qpos, r_qvel, r_sigma, r_vt, r_qacc, r_rho, r_torque, r_limit,
+ *     r_valid, r_scale, r_active, r_fallback, failed, nthreads): a step's ticks of N arms (see loop_t); spec: a spec_t's bytes;
  * models, datas: uint64 (N,) addresses of each arm's mjModel and mjData (same nq, nv). */
 static PyObject *run(PyObject *self, PyObject *const *args, Py_ssize_t nargs) {
     if (check_call("run", nargs, NRUN + 1) < 0) return NULL;
@@ -371,14 +481,15 @@ static PyObject *run(PyObject *self, PyObject *const *args, Py_ssize_t nargs) {
     if (check_spec(S, nv) < 0) goto done;
     int rows = S->rotation ? 6 : 3, sd = S->rotation ? 7 : S->p;
     const Py_ssize_t count[NRUN] = {0, n, n, n, n * sd, n * nv, n * 2 * rows * nv, n * 3, n * 4,
-        n, n * nq, n * nv, n * nv, n, n * m, n * T, n * T * sd, n * T * nq, n * T * nv, n * T * m,
-        n * T * nd * nd, n * T * nv, n * T, n * T * nv, n * T * nv, n * T, n};
-    const Py_ssize_t size[NRUN] = {1, 8, 8, 1, 8, 8, 8, 8, 8, 8, 8, 8, 1, 4, 8, 8, 8, 8, 8, 8, 8,
-                                   8, 8, 8, 1, 1, 1};
+        n, n * nq, n * nv, n * nv, n, n * m, n * nv, n * T, n * T * sd, n * T * nq, n * T * nv,
+        n * T * m, n * T * nd * nd, n * T * nv, n * T, n * T * nv, n * T * nv, n * T, n * T,
+        n * T, n * T, n};
+    const Py_ssize_t size[NRUN] = {1, 8, 8, 1, 8, 8, 8, 8, 8, 8, 8, 8, 1, 4, 8, 1, 8, 8, 8, 8, 8,
+                                   8, 8, 8, 8, 1, 1, 8, 4, 1, 1};
     const char *names[NRUN] = {"spec", "models", "datas", "running", "targets", "q_hold", "jj",
-        "xpos", "xquat", "time", "qpos", "qvel", "limit", "unstable", "sigma", "r_time", "r_x", "r_qpos",
-        "r_qvel", "r_sigma", "r_vt", "r_qacc", "r_rho", "r_torque", "r_limit", "r_valid",
-        "failed"};
+        "xpos", "xquat", "time", "qpos", "qvel", "limit", "unstable", "sigma", "active_set",
+        "r_time", "r_x", "r_qpos", "r_qvel", "r_sigma", "r_vt", "r_qacc", "r_rho", "r_torque",
+        "r_limit", "r_valid", "r_scale", "r_active", "r_fallback", "failed"};
     if (get_buffers("run", args, b, 2, NRUN, count, size, 6, names, &held) < 0) goto done;
     mjData *const *dp = (mjData *const *)b[2].buf;
     if (check_arms("run", mp, dp, n, S->site, S->body) < 0) goto done;
@@ -392,9 +503,11 @@ static PyObject *run(PyObject *self, PyObject *const *args, Py_ssize_t nargs) {
     buffer_t meas = {b[6].buf, b[7].buf, b[8].buf, b[9].buf, b[10].buf, b[11].buf, b[12].buf,
                      b[13].buf, b[14].buf, rows, nv, nq};
     L.meas = meas;
-    L.r_time = b[15].buf, L.r_x = b[16].buf, L.r_qpos = b[17].buf, L.r_qvel = b[18].buf;
-    L.r_sigma = b[19].buf, L.r_vt = b[20].buf, L.r_qacc = b[21].buf, L.r_rho = b[22].buf;
-    L.r_torque = b[23].buf, L.r_limit = b[24].buf, L.r_valid = b[25].buf, L.failed = b[26].buf;
+    L.active_set = b[15].buf;
+    L.r_time = b[16].buf, L.r_x = b[17].buf, L.r_qpos = b[18].buf, L.r_qvel = b[19].buf;
+    L.r_sigma = b[20].buf, L.r_vt = b[21].buf, L.r_qacc = b[22].buf, L.r_rho = b[23].buf;
+    L.r_torque = b[24].buf, L.r_limit = b[25].buf, L.r_valid = b[26].buf;
+    L.r_scale = b[27].buf, L.r_active = b[28].buf, L.r_fallback = b[29].buf, L.failed = b[30].buf;
     if (run_over_arms("run", loop_arm, &L, n, nthreads) < 0) goto done;
     result = Py_None;
     Py_INCREF(result);
@@ -423,9 +536,10 @@ static PyObject *tables(PyObject *self, PyObject *unused) {
         SPEC_FIELD(law) SPEC_FIELD(damping) SPEC_FIELD(form) SPEC_FIELD(rotation) SPEC_FIELD(m)
         SPEC_FIELD(nd) SPEC_FIELD(nv) SPEC_FIELD(p) SPEC_FIELD(speed_limited) SPEC_FIELD(site)
         SPEC_FIELD(body) SPEC_FIELD(nsub) SPEC_FIELD(recompute) SPEC_FIELD(ticks)
-        SPEC_FIELD(task_rows) SPEC_FIELD(driven) SPEC_FIELD(held) SPEC_FIELD(axes)
+        SPEC_FIELD(torque_mode) SPEC_FIELD(limited) SPEC_FIELD(qp_max_iter) SPEC_FIELD(task_rows) SPEC_FIELD(driven) SPEC_FIELD(held) SPEC_FIELD(axes)
         SPEC_FIELD(dparam) SPEC_FIELD(dt) SPEC_FIELD(c) SPEC_FIELD(max_speed) SPEC_FIELD(hold_kp)
-        SPEC_FIELD(hold_kd) SPEC_FIELD(base) SPEC_FIELD(fail2) SPEC_FIELD(kp) SPEC_FIELD(kd)};
+        SPEC_FIELD(hold_kd) SPEC_FIELD(base) SPEC_FIELD(fail2) SPEC_FIELD(kp) SPEC_FIELD(kd)
+        SPEC_FIELD(limit)};
     int nf = (int)(sizeof fields / sizeof fields[0]);
     const char *laws[LAW_COUNT];
     for (int k = 0; k < LAW_COUNT; k++) laws[k] = LAWS[k].name;
@@ -441,11 +555,14 @@ static PyObject *tables(PyObject *self, PyObject *unused) {
     }
     PyObject *l = names_tuple(laws, LAW_COUNT), *d = names_tuple(DAMPINGS, DAMPING_COUNT);
     PyObject *f = names_tuple(FORMS, FORM_COUNT), *out = NULL;
-    if (layout && l && d && f) {
-        out = Py_BuildValue("{sOsOsOsOsnsisi}", "laws", l, "dampings", d, "forms", f, "spec", layout,
-                            "spec_size", (Py_ssize_t)sizeof(spec_t), "max_joints", LAW_MAXN,
-                            "max_rows", LAW_MAXM);
+    PyObject *tm = names_tuple(TORQUE_MODES, TORQUE_COUNT);
+    if (layout && l && d && f && tm) {
+        out = Py_BuildValue("{sOsOsOsOsOsnsisi}", "laws", l, "dampings", d, "forms", f,
+                            "torque_modes", tm, "spec", layout, "spec_size",
+                            (Py_ssize_t)sizeof(spec_t), "max_joints", LAW_MAXN, "max_rows",
+                            LAW_MAXM);
     }
+    Py_XDECREF(tm);
     Py_XDECREF(layout);
     Py_XDECREF(l);
     Py_XDECREF(d);
@@ -459,13 +576,13 @@ static PyObject *header_version(PyObject *self, PyObject *unused) {
 
 static PyMethodDef methods[] = {
     {"bind", bind, METH_VARARGS,
-     "bind(mj_step1, mj_step2, mj_mulM, mj_jacSite, mj_jacDot, mju_mat2Quat): the functions' "
-     "addresses."},
+     "bind(mj_step1, mj_step2, mj_mulM, mj_jacSite, mj_jacDot, mju_mat2Quat, mj_solveM): the "
+     "functions' addresses."},
     {"run", (PyCFunction)(void (*)(void))run, METH_FASTCALL,
      "run(spec, models, datas, running, targets, q_hold, jj, xpos, xquat, time, qpos, qvel, "
-     "limit, unstable, sigma, r_time, r_x, r_qpos, r_qvel, r_sigma, r_vt, r_qacc, r_rho, "
-     "r_torque, r_limit, r_valid, failed, nthreads): a step's control ticks of N arms, law "
-     "included."},
+     "limit, unstable, sigma, active_set, r_time, r_x, r_qpos, r_qvel, r_sigma, r_vt, r_qacc, "
+     "r_rho, r_torque, r_limit, r_valid, r_scale, r_active, r_fallback, failed, nthreads): a "
+     "step's control ticks of N arms, law included."},
     {"tables", tables, METH_NOARGS,
      "The law, damping and orientation-form names in enum order, spec_t's fields (name, offset, "
      "size) and size, and the largest joint and task-row counts."},

@@ -32,12 +32,13 @@ from drrac_gym.errors import InvalidArgumentError
 from .command import task_acceleration
 from .controller import BatchLawResult, ResolvedAccelerationController
 from .damping import LinWuDamping, as_damping
-from .laws import LAW_NAMES, singular_values
+from .laws import LAW_NAMES, LAWS, singular_values
 from .spec import ControllerSpec, pack
 from .task_space import PositionSpace, TaskSpace
+from .torque import QP_MIN_RHO, TORQUE_MODES, box_qp, qp_problem, scale_factor
 
-__all__ = ["TORQUE_HOLDS", "BatchArmController", "BatchOutput", "check_joint_motors",
-           "torque_limits"]
+__all__ = ["TORQUE_HOLDS", "TORQUE_MODES", "BatchArmController", "BatchOutput",
+           "check_joint_motors", "torque_limits"]
 
 #: ``"physics"``: τ recomputed at every physics step (the paper's ideal inner loop);
 #: ``"control"``: τ of the tick's first physics step held over Δt (zero-order hold).
@@ -133,12 +134,18 @@ class BatchArmController:
         base_position: world position (3,) [m] of the base frame (axes as the world's), in which
             x and targets are given.
         torque_hold: one of :data:`TORQUE_HOLDS`.
+        torque_mode: how τ is made to fit the motors' limits (``ctrlrange``), one of
+            :data:`~drrac_gym.control.torque.TORQUE_MODES`: ``"clip"`` (default, per joint, as
+            MuJoCo clamps), ``"scale"`` or ``"qp"`` (:mod:`drrac_gym.control.torque`). Without
+            limits in the model all three are the computed torque itself.
+        qp_max_iter: the qp's iteration bound (then it falls back to ``"scale"``).
         num_threads: threads of the compiled step over the arms (default 1).
     """
 
     #: The (N, ...) arrays with one row per arm.
     ARM_BUFFERS = ("jj", "xpos", "xquat", "time", "qpos", "qvel", "limit", "unstable", "sigma",
-                   "q_hold", "_torque")
+                   "q_hold", "_torque", "torque_scale", "active_joints", "active_set", "fallback",
+                   "_qp_A", "_qp_b")
 
     def __init__(
         self,
@@ -158,6 +165,8 @@ class BatchArmController:
         hold_kd: float = 16.0,
         base_position: Sequence[float] = (0.0, 0.0, 0.0),
         torque_hold: str = "physics",
+        torque_mode: str = "clip",
+        qp_max_iter: int = 50,
         num_threads: int = 1,
     ) -> None:
         self.models, self.datas = list(models), list(datas)
@@ -174,6 +183,7 @@ class BatchArmController:
             "max_speed": max_speed, "control_period": control_period,
             "driven_joints": driven_joints, "hold_kp": hold_kp, "hold_kd": hold_kd,
             "base_position": base_position, "torque_hold": torque_hold,
+            "torque_mode": torque_mode, "qp_max_iter": qp_max_iter,
         }
         self.task_space = PositionSpace() if task_space is None else task_space
         m = self.task_space.dim
@@ -187,6 +197,9 @@ class BatchArmController:
             "control_period", self.control_period, "physics_timestep", float(model.opt.timestep)
         )
         self.torque_hold = check.choice("torque_hold", torque_hold, TORQUE_HOLDS)
+        self.torque_mode = check.choice("torque_mode", torque_mode, TORQUE_MODES)
+        self.qp_max_iter = check.positive_int("qp_max_iter", qp_max_iter)
+        self.limits = torque_limits(model)
         self.hold_kp = check.positive("hold_kp", hold_kp)
         self.hold_kd = check.positive("hold_kd", hold_kd, allow_zero=True)
         self.num_threads = check.positive_int("num_threads", num_threads)
@@ -219,7 +232,8 @@ class BatchArmController:
             wampler_leifer_c=float(np.mean(self.kd)) if self.law_name == "wampler_leifer" else 0.0,
             driven=tuple(self.driven.tolist()), held=tuple(self.held.tolist()),
             hold_kp=self.hold_kp, hold_kd=self.hold_kd, torque_hold=self.torque_hold,
-            base=tuple(self.base.tolist()),
+            base=tuple(self.base.tolist()), torque_mode=self.torque_mode,
+            qp_max_iter=self.qp_max_iter,
         )
         self._allocate()
 
@@ -242,6 +256,16 @@ class BatchArmController:
         self.unstable = np.zeros(N, dtype=np.int32)
         self.sigma = np.zeros((N, ts.dim))
         self._torque = np.zeros((N, nv))
+        #: Per arm, the last tick's torque handling: the scale s, the qp's active joints and
+        #: active set (its warm start), whether it fell back (qp -> scale, or h alone too large
+        #: -> clip).
+        self.torque_scale, self.active_joints = np.ones(N), np.zeros(N, dtype=np.int32)
+        self.active_set = np.zeros((N, nv), dtype=np.int8)
+        self.fallback = np.zeros(N, dtype=bool)
+        self._qp_A = np.zeros((N, ts.dim + nv, nv))
+        self._qp_b = np.zeros((N, ts.dim + nv))
+        self._qp = (self.limits is not None and self.torque_mode == "qp"
+                    and LAWS[self.law_name].damped)
         self._all_driven = self.held.size == 0
         self._driven_ix, self._held_ix = index_of(self.driven), index_of(self.held)
         task_rows = index_of(np.asarray(ts.rows))
@@ -261,6 +285,7 @@ class BatchArmController:
         for i in arms.tolist():
             self._gather_arm(i)
         self.sigma[arms] = singular_values(self.task_jacobian(arms))
+        self.active_set[arms] = 0
 
     def _gather_arm(self, i: int) -> None:
         """Arm i's measurement in Python (the kernel's ``measure``, call for call)."""
@@ -293,7 +318,7 @@ class BatchArmController:
                     axes=(0, 1, 2) if ts.needs_rotation else tuple(ts.rows),
                     form=ts.form if ts.needs_rotation else None, rotation=self._rotation,
                     site=self._site, body=self._site_body, substeps=self.substeps, ticks=ticks,
-                    failure_speed=failure_speed)
+                    failure_speed=failure_speed, limits=self.limits)
 
     def task_jacobian(self, rows: slice | np.ndarray) -> np.ndarray:
         """The task Jacobians over the driven joints (N_rows, m, n_driven) of the buffer's
@@ -313,15 +338,36 @@ class BatchArmController:
             self.task_space.error(x, targets), v[:, self._xdot_rows], v[:, self._jdq_rows],
             self.kp, self.kd, max_speed=self.max_speed, speed_rows=self._position_rows,
         )
-        result = self.law.solve_batch(jac, a, qvel if self._all_driven else qvel[:, self._driven_ix])
+        qd = qvel if self._all_driven else qvel[:, self._driven_ix]
+        result = self.law.solve_batch(jac, a, qd)
         if self._all_driven:
-            return BatchOutput(x, result, result.qdd)
-        qdd = np.empty(qvel.shape)
-        qdd[:, self._driven_ix] = result.qdd
-        held = self._held_ix
-        qdd[:, held] = (self.hold_kp * (self.q_hold[:, held] - self.qpos[:, held])
-                        - self.hold_kd * qvel[:, held])
+            qdd = result.qdd
+        else:
+            qdd = np.empty(qvel.shape)
+            qdd[:, self._driven_ix] = result.qdd
+            held = self._held_ix
+            qdd[:, held] = (self.hold_kp * (self.q_hold[:, held] - self.qpos[:, held])
+                            - self.hold_kd * qvel[:, held])
+        if self._qp:
+            self._qp_rows(jac, a, qd, result.rho, qdd)
         return BatchOutput(x, result, qdd)
+
+    def _qp_rows(self, jac: np.ndarray, a: np.ndarray, qd: np.ndarray, rho: np.ndarray,
+                 qdd: np.ndarray) -> None:
+        """The qp's least-squares rows of this tick (:mod:`~drrac_gym.control.torque`):
+        A = [J S_d; ρ S_d; S_h], b = [a*; −ρ w; q̈_h*] over all nv joints (S: the driven and
+        held columns), ρ at least :data:`~drrac_gym.control.torque.QP_MIN_RHO`."""
+        m, nd = jac.shape[1], self.driven.size
+        rho = np.maximum(rho, QP_MIN_RHO)
+        w = LAWS[self.law_name].rate(qd, self.control_period, self.law.C)
+        A, b = self._qp_A, self._qp_b
+        A[:] = 0.0
+        A[:, :m, self.driven] = jac
+        A[:, m + np.arange(nd), self.driven] = rho[:, None]
+        A[:, m + nd + np.arange(self.held.size), self.held] = 1.0
+        b[:, :m] = a
+        b[:, m:m + nd] = 0.0 if w is None else -rho[:, None] * w
+        b[:, m + nd:] = qdd[:, self.held]
 
     def physics(self, qdd: np.ndarray, arms: np.ndarray) -> np.ndarray:
         """One tick's physics steps of the ``arms`` (N,) bool under the computed torque for
@@ -333,16 +379,41 @@ class BatchArmController:
         return self._torque
 
     def _apply_torque(self, i: int, qdd: np.ndarray) -> np.ndarray:
+        """τ into ``data.ctrl``: M(q) q̈* + h, made to fit the limits by :attr:`torque_mode`
+        (recording the tick's scale, active joints and fallback on arm i's rows)."""
         m, d = self.models[i], self.datas[i]
         mujoco.mj_mulM(m, d, d.ctrl, qdd)
-        d.ctrl += d.qfrc_bias
+        if self.limits is None or self.torque_mode == "clip":
+            d.ctrl += d.qfrc_bias
+            return d.ctrl
+        a, h, limit = d.ctrl.copy(), d.qfrc_bias, self.limits
+        d.ctrl += h
+        s, active, fallback, solved = 1.0, 0, False, False
+        if np.any(np.abs(d.ctrl) > limit):
+            if self._qp and not np.any(np.abs(h) > limit):
+                Minv = np.empty((m.nv, m.nv))
+                mujoco.mj_solveM(m, d, Minv, np.eye(m.nv))
+                H, g = qp_problem(Minv, h, self._qp_A[i], self._qp_b[i])
+                out = box_qp(H, g, -limit, limit, self.active_set[i], self.qp_max_iter)
+                solved, fallback = out.converged, not out.converged
+                if solved:
+                    d.ctrl[:] = out.x
+                    self.active_set[i] = out.active
+                    active = int(np.count_nonzero(out.active))
+            if not solved:
+                s, infeasible = scale_factor(a, h, limit)
+                fallback |= infeasible
+                d.ctrl[:] = np.clip(a + h, -limit, limit) if infeasible else h + s * a
+        self.torque_scale[i], self.active_joints[i], self.fallback[i] = s, active, fallback
         return d.ctrl
 
     def _integrate_arm(self, i: int, qdd: np.ndarray) -> np.ndarray:
         """Arm i's control period of physics in Python (``substeps`` × ``mj_step2`` +
-        ``mj_step1``), τ recomputed at each step or held; returns the first step's τ."""
+        ``mj_step1``), τ recomputed at each step or held; returns the first step's τ (and keeps
+        that step's torque handling in the arm's rows)."""
         m, d, step1, step2 = self.models[i], self.datas[i], mujoco.mj_step1, mujoco.mj_step2
         torque = self._apply_torque(i, qdd).copy()
+        first = self.torque_scale[i], self.active_joints[i], self.fallback[i]
         step2(m, d)
         step1(m, d)
         recompute = self.torque_hold == "physics"
@@ -351,6 +422,7 @@ class BatchArmController:
                 self._apply_torque(i, qdd)
             step2(m, d)
             step1(m, d)
+        self.torque_scale[i], self.active_joints[i], self.fallback[i] = first
         return torque
 
     def rho(self, sigma_min: float) -> float:

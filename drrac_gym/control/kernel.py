@@ -2,7 +2,7 @@
 
 ``RUN`` is the extension's ``run``: a whole env step's control ticks of N arms, law included,
 threaded, GIL released, with ``mj_step1``, ``mj_step2``, ``mj_mulM``, ``mj_jacSite``, ``mj_jacDot``
-and ``mju_mat2Quat`` bound to it from the libmujoco that the ``mujoco`` package loaded. It is None,
+``mju_mat2Quat`` and ``mj_solveM`` bound to it from the libmujoco that the ``mujoco`` package loaded. It is None,
 and :data:`REASON` says why, when
 
 - ``DRRAC_GYM_PURE_PYTHON=1`` is set (the Python path on purpose: the NumPy reference law and
@@ -10,7 +10,7 @@ and :data:`REASON` says why, when
 - the extension was not built (no C compiler at install time: the install says so loudly);
 - it was compiled against other MuJoCo headers than the loaded library's (its structs would not
   match), or that library cannot be found;
-- its tables (law, damping and orientation-form names, ``spec_t``'s layout) are not those of
+- its tables (law, damping, orientation-form and torque-mode names, ``spec_t``'s layout) are not those of
   :mod:`drrac_gym.control.spec`.
 
 Envs made without the compiled step warn once (:func:`warn_if_missing`), unless it was turned off
@@ -32,7 +32,8 @@ from .spec import layout_mismatch
 __all__ = ["FUNCTIONS", "PURE_PYTHON_VARIABLE", "REASON", "RUN", "status", "warn_if_missing"]
 
 #: The MuJoCo functions the kernel calls, in ``bind``'s order.
-FUNCTIONS = ("mj_step1", "mj_step2", "mj_mulM", "mj_jacSite", "mj_jacDot", "mju_mat2Quat")
+FUNCTIONS = ("mj_step1", "mj_step2", "mj_mulM", "mj_jacSite", "mj_jacDot", "mju_mat2Quat",
+             "mj_solveM")
 #: The environment variable that selects the Python path on purpose.
 PURE_PYTHON_VARIABLE = "DRRAC_GYM_PURE_PYTHON"
 

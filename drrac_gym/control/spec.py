@@ -23,6 +23,7 @@ import numpy as np
 from .command import ORIENTATION_FORMS
 from .damping import ConstantDamping, DampingSchedule, LinWuDamping, NakamuraDamping
 from .laws import LAW_NAMES
+from .torque import TORQUE_MODES
 
 __all__ = ["DAMPINGS", "MAX_JOINTS", "MAX_ROWS", "CSpec", "ControllerSpec", "layout_mismatch",
            "pack"]
@@ -52,6 +53,8 @@ class ControllerSpec:
         hold_kp, hold_kd: the held joints' PD gains [1/s², 1/s].
         torque_hold: ``"physics"`` (τ at every physics step) or ``"control"`` (held over Δt).
         base: (3,) world position of the base frame [m].
+        torque_mode: ``"clip"``, ``"scale"`` or ``"qp"`` under the motors' limits
+            (:mod:`drrac_gym.control.torque`); qp_max_iter: the qp's iteration bound.
     """
 
     law: str
@@ -67,6 +70,8 @@ class ControllerSpec:
     hold_kd: float
     torque_hold: str
     base: tuple[float, float, float]
+    torque_mode: str = "clip"
+    qp_max_iter: int = 50
 
     @property
     def compiled_damping(self) -> str | None:
@@ -82,20 +87,21 @@ class CSpec(ctypes.Structure):
     _fields_ = [
         *[(name, _I32) for name in ("law", "damping", "form", "rotation", "m", "nd", "nv", "p",
                                      "speed_limited", "site", "body", "nsub", "recompute",
-                                     "ticks")],
+                                     "ticks", "torque_mode", "limited", "qp_max_iter")],
         ("task_rows", _I32 * MAX_ROWS), ("driven", _I32 * MAX_JOINTS),
         ("held", _I32 * MAX_JOINTS), ("axes", _I32 * 3),
         ("dparam", _F64 * 3),
         *[(name, _F64) for name in ("dt", "c", "max_speed", "hold_kp", "hold_kd")],
         ("base", _F64 * 3), ("fail2", _F64),
-        ("kp", _F64 * MAX_ROWS), ("kd", _F64 * MAX_ROWS),
+        ("kp", _F64 * MAX_ROWS), ("kd", _F64 * MAX_ROWS), ("limit", _F64 * MAX_JOINTS),
     ]
 
 
 def layout_mismatch(tables: dict[str, Any]) -> str | None:
     """What differs between the kernel's ``tables()`` and this module's names and layout (None
     when nothing does)."""
-    ours = {"laws": LAW_NAMES, "dampings": tuple(DAMPINGS), "forms": ORIENTATION_FORMS}
+    ours = {"laws": LAW_NAMES, "dampings": tuple(DAMPINGS), "forms": ORIENTATION_FORMS,
+            "torque_modes": TORQUE_MODES}
     for key, names in ours.items():
         if tuple(tables[key]) != names:
             return f"its {key} are {tables[key]}, not {names}"
@@ -110,10 +116,11 @@ def layout_mismatch(tables: dict[str, Any]) -> str | None:
 
 def pack(spec: ControllerSpec, *, nv: int, task_rows: tuple[int, ...], axes: tuple[int, ...],
          form: str | None, rotation: bool, site: int, body: int, substeps: int, ticks: int,
-         failure_speed: float) -> bytes | None:
+         failure_speed: float, limits: np.ndarray | None) -> bytes | None:
     """The bytes of ``spec_t`` for ``spec`` on an arm of ``nv`` joints whose task reads
     ``task_rows`` of the site's 6-row Jacobian (position rows on ``axes``; orientation ``form``,
-    or None for a position task); ``ticks`` control ticks per call, ``failure_speed`` [rad/s].
+    or None for a position task); ``ticks`` control ticks per call, ``failure_speed`` [rad/s],
+    the motors' torque ``limits`` (nv,) [N m] or None.
     None where the kernel cannot run it (a damping schedule of the user's, a larger arm)."""
     damping = spec.compiled_damping
     if damping is None or nv > MAX_JOINTS or len(task_rows) > MAX_ROWS:
@@ -128,7 +135,11 @@ def pack(spec: ControllerSpec, *, nv: int, task_rows: tuple[int, ...], axes: tup
         dt=spec.control_period, c=spec.wampler_leifer_c,
         max_speed=0.0 if spec.max_speed is None else spec.max_speed,
         hold_kp=spec.hold_kp, hold_kd=spec.hold_kd, fail2=failure_speed**2,
+        torque_mode=TORQUE_MODES.index(spec.torque_mode), limited=limits is not None,
+        qp_max_iter=spec.qp_max_iter,
     )
+    if limits is not None:
+        c.limit[:nv] = np.asarray(limits, dtype=float).tolist()
     c.task_rows[:m] = task_rows
     c.driven[:len(spec.driven)] = spec.driven
     c.held[:len(spec.held)] = spec.held

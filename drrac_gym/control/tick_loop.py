@@ -55,10 +55,14 @@ class TickRecords(NamedTuple):
     qacc: np.ndarray              # (T, n) q̈*, rad/s²
     rho: np.ndarray               # (T,) damping ρ
     torque: np.ndarray            # (T, n) τ applied at the tick's first physics step, N m
-    saturated: np.ndarray | None  # (T, n) bool: the computed τ exceeded the motor's limit
+    saturated: np.ndarray | None  # (T, n) bool: the joint's applied τ at its motor's limit
                                   # (None without actuator limits)
     joint_limit: np.ndarray       # (T, n) bool: a joint-limit constraint active
     valid: np.ndarray             # (T,) bool
+    torque_scale: np.ndarray | None = None     # (T,) s of torque_mode "scale" (else None)
+    active_joints: np.ndarray | None = None    # (T,) int: joints the qp holds at a limit ("qp")
+    torque_fallback: np.ndarray | None = None  # (T,) bool: the qp fell back to "scale", or the
+                                               # bias alone exceeded a limit and τ was clipped
 
     def arm(self, i: int) -> TickRecords:
         """Arm i's records (views) of a batch's."""
@@ -97,6 +101,10 @@ class TickLoop:
         self._state_spec = int(mujoco.mjtState.mjSTATE_INTEGRATION)
         self._saved = np.empty((controller.n_arms, mujoco.mj_stateSize(model, self._state_spec)))
         self.torque_limits = torque_limits(model)
+        mode = controller.torque_mode if self.torque_limits is not None else "clip"
+        #: The torque-handling records this loop keeps (TickRecords fields), by torque_mode.
+        self._torque_fields = {"clip": (), "scale": ("torque_scale", "torque_fallback"),
+                               "qp": ("active_joints", "torque_fallback")}[mode]
         self._spec = (controller.compiled_spec(ticks_per_step, FAILURE_JOINT_SPEED)
                       if compiled and kernel.RUN is not None else None)
 
@@ -123,16 +131,19 @@ class TickLoop:
         sigma, vt, rho = np.zeros((N, T, mdim)), np.zeros((N, T, nd, nd)), np.zeros((N, T))
         torque, limit = np.zeros((N, T, nv)), np.zeros((N, T, nv), dtype=bool)
         valid = np.zeros((N, T), dtype=bool)
+        handling = (np.ones((N, T)), np.zeros((N, T), dtype=np.int32),
+                    np.zeros((N, T), dtype=bool))
         failed = np.zeros(N, dtype=bool)
         if self._spec is not None:
             kernel.RUN(self._spec, *ctl.addresses, running,
                        np.ascontiguousarray(targets, dtype=float),
                        ctl.q_hold, ctl.jj, ctl.xpos, ctl.xquat, ctl.time, ctl.qpos, ctl.qvel,
-                       ctl.limit, ctl.unstable, ctl.sigma, time, x, qpos, qvel, sigma, vt, qacc,
-                       rho, torque, limit, valid, failed, ctl.num_threads)
+                       ctl.limit, ctl.unstable, ctl.sigma, ctl.active_set, time, x, qpos, qvel,
+                       sigma, vt, qacc, rho, torque, limit, valid, *handling, failed,
+                       ctl.num_threads)
         else:
             self._python_ticks(running, targets, failed, time, x, qpos, qvel, sigma, vt, qacc,
-                               rho, torque, limit, valid)
+                               rho, torque, limit, valid, handling)
             done = np.flatnonzero(running & ~failed)
             if done.size:
                 ctl.sigma[done] = singular_values(ctl.task_jacobian(done))
@@ -144,10 +155,11 @@ class TickLoop:
                 d.ctrl[:] = 0.0
                 mujoco.mj_forward(m, d)
             ctl.gather(restored)
-        return self._records(valid, time, x, qpos, qvel, sigma, vt, qacc, rho, torque, limit), failed
+        return self._records(valid, time, x, qpos, qvel, sigma, vt, qacc, rho, torque, limit,
+                             handling), failed
 
     def _python_ticks(self, running, targets, failed, time, x, qpos, qvel, sigma, vt, qacc, rho,
-                      torque, limit, valid) -> None:
+                      torque, limit, valid, handling) -> None:
         """The ticks with the NumPy law and Python physics (the compiled ``run``'s reference),
         into the records."""
         ctl, dt = self.controller, self.controller.control_period
@@ -169,31 +181,35 @@ class TickLoop:
             sigma[:, k], vt[:, k], rho[:, k] = law.sigma, law.Vt, law.rho
             qacc[:, k], limit[:, k] = out.qdd, ctl.limit
             torque[:, k] = ctl.physics(out.qdd, running)
+            for array, now in zip(handling, (ctl.torque_scale, ctl.active_joints, ctl.fallback)):
+                array[:, k] = now
             ok = (row_dot(ctl.qvel, ctl.qvel) < _FAILURE_SPEED2) & (ctl.unstable == bad0)
             if not ok.all():
                 failed |= running & ~ok
                 running &= ok
             valid[:, k] = running
 
-    def _records(self, valid, time, x, qpos, qvel, sigma, vt, qacc, rho, torque, limit
+    def _records(self, valid, time, x, qpos, qvel, sigma, vt, qacc, rho, torque, limit, handling
                  ) -> TickRecords:
-        """The records with invalid rows zeroed, the singular speeds and the saturation."""
+        """The records with invalid rows zeroed, the singular speeds, the saturation and the
+        torque handling of the loop's mode."""
         ctl = self.controller
         ts = ctl.task_space
         p, mdim = ts.position_dim, ts.dim
         if not valid.all():
             invalid = ~valid
-            for array in (time, x, qpos, qvel, sigma, vt, qacc, rho, torque, limit):
+            for array in (time, x, qpos, qvel, sigma, vt, qacc, rho, torque, limit, *handling):
                 array[invalid] = 0
         driven = ctl._driven_ix
         speeds = np.abs(np.matmul(vt[..., :mdim, :], qvel[..., driven, None])[..., 0])
         saturated = None
         if self.torque_limits is not None:  # MuJoCo applies ctrl clamped to ctrlrange
-            saturated = np.abs(torque) > self.torque_limits
             torque = np.clip(torque, -self.torque_limits, self.torque_limits)
+            saturated = np.abs(torque) >= self.torque_limits * (1.0 - 1e-12)
+        kept = dict(zip(("torque_scale", "active_joints", "torque_fallback"), handling))
         return TickRecords(
             time=time, ee=x[..., :p], ee_quat=x[..., p:] if ts.state_dim > p else None,
             qpos=qpos, qvel=qvel, sigma=sigma, singular_speed=speeds, v_min=vt[..., mdim - 1, :],
             qacc=qacc, rho=rho, torque=torque, saturated=saturated, joint_limit=limit,
-            valid=valid,
+            valid=valid, **{name: kept[name] for name in self._torque_fields},
         )

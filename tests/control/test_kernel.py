@@ -58,7 +58,7 @@ def test_bind_rejects_null_addresses():
     from drrac_gym.control import _tick
 
     with pytest.raises(ValueError, match="null function address"):
-        _tick.bind(0, 0, 0, 0, 0, 0)
+        _tick.bind(0, 0, 0, 0, 0, 0, 0)
 
 
 @needs_kernel
@@ -78,6 +78,7 @@ def test_the_kernel_s_tables_are_the_python_side_s():
 ])
 def test_a_kernel_of_other_tables_is_refused(change, message):
     tables = {"laws": ("rac", "darac", "drrac", "wampler_leifer"),
+              "torque_modes": ("clip", "scale", "qp"),
               "dampings": ("constant", "lin_wu", "nakamura"),
               "forms": ("theta", "tan_half", "sin", "sin_half"),
               "spec": tuple((name, getattr(CSpec, name).offset, getattr(CSpec, name).size)

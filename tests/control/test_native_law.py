@@ -90,10 +90,11 @@ def _run_arguments(env, spec):
                np.zeros((T, n)), np.zeros((T, ctl.task_space.dim)),
                np.zeros((T, ctl.driven.size, ctl.driven.size)), np.zeros((T, n)), np.zeros(T),
                np.zeros((T, n)), np.zeros((T, n), dtype=bool), np.zeros(T, dtype=bool),
+               np.ones(T), np.zeros(T, dtype=np.int32), np.zeros(T, dtype=bool),
                np.zeros(1, dtype=bool)]
     return [spec, *ctl.addresses, np.ones(1, dtype=bool), env.target[None], ctl.q_hold, ctl.jj,
             ctl.xpos, ctl.xquat, ctl.time, ctl.qpos, ctl.qvel, ctl.limit, ctl.unstable, ctl.sigma,
-            *records, 1]
+            ctl.active_set, *records, 1]
 
 
 @pytest.mark.parametrize("field, value", [("law", 7), ("damping", -1), ("m", 0), ("nv", 5),
@@ -117,7 +118,7 @@ def test_run_rejects_a_spec_of_another_size_and_wrong_buffers():
     args = _run_arguments(env, spec)
     with pytest.raises(ValueError, match="bad spec size"):
         RUN(*_run_arguments(env, spec[:-8]))
-    with pytest.raises(TypeError, match="28 arguments"):
+    with pytest.raises(TypeError, match="32 arguments"):
         RUN(*args[:-1])
     bad = list(args)
     bad[4] = env.target[None].astype(np.float32)
