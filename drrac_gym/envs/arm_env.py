@@ -89,6 +89,7 @@ class ArmEnv(gym.Env):
         physics_timestep: float | None = None,
         ticks_per_step: int | None = None,
         torque_hold: str = "physics",
+        torque_mode: str = "default",
         unreachable_fraction: float = 0.5,
         degenerate_speed_penalty: float = 0.01,
         target_jump_penalty: float = 0.05,
@@ -143,6 +144,7 @@ class ArmEnv(gym.Env):
             control_period=defaults.control_period if control_period is None else control_period,
             driven_joints=driven_joints, base_position=robot.base_position,
             torque_hold=torque_hold,
+            torque_mode=defaults.torque_mode if torque_mode == "default" else torque_mode,
         )
         self.tick_loop = TickLoop(self.controller, self.ticks_per_step)
         kernel.warn_if_missing()

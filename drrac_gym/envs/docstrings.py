@@ -30,6 +30,10 @@ COMMON_ARGUMENTS: tuple[tuple[str, str, str], ...] = (
     ("ticks_per_step", "`{ticks_per_step}`", "control ticks per env step (the policy rate)"),
     ("torque_hold", '`"physics"`', ('`"physics"`: τ recomputed every physics step (ideal computed '
      'torque); `"control"`: τ held over Δt')),
+    ("torque_mode", "`{torque_mode}`", ('under the motors\' limits: `"clip"` (each joint, as MuJoCo '
+     'clamps), `"scale"` (τ = h + s·M q̈*, the largest s <= 1 that fits) or `"qp"` (the law\'s '
+     'cost over the torque box, solved exactly); see the docs page Actuator limits. Without '
+     'limits (v0) the three are the same')),
     ("action_mode", '`"absolute"`', '`"absolute"`, `"goal_offset"` or `"delta"` (see Action Space)'),
     ("action_scale", "mode default", ('m per unit position action for `"goal_offset"` (0.3) and '
      '`"delta"` (0.05)')),

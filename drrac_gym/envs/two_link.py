@@ -10,12 +10,14 @@ from gymnasium.utils import EzPickle
 from drrac_gym.control import PositionSpace
 from drrac_gym.envs.arm_env import ArmEnv
 from drrac_gym.envs.docstrings import V0_HISTORY, document
+from drrac_gym.robots.base import V1_TORQUE_MODE
 from drrac_gym.robots.two_link import TwoLinkRobot
 from drrac_gym.tasks import PositionTask
 
 ROBOT = TwoLinkRobot()
 #: v1: the motors' torque limits (25 N m, 8 N m) and a default speed limit V_max (m/s).
-ROBOT_V1 = replace(ROBOT, actuator_limits=True, defaults=ROBOT.defaults._replace(max_speed=1.0))
+ROBOT_V1 = replace(ROBOT, actuator_limits=True,
+                   defaults=ROBOT.defaults._replace(max_speed=1.0, torque_mode=V1_TORQUE_MODE))
 
 
 class TwoLinkEnv(ArmEnv, EzPickle):

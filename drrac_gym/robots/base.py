@@ -40,7 +40,8 @@ class Outline(NamedTuple):
 
 class ControlDefaults(NamedTuple):
     """An arm's default controller and timing: K_P [1/s²], K_D [1/s], Δt [s], MuJoCo timestep [s],
-    control ticks per env step, Khatib's speed limit V_max [m/s] (None: none)."""
+    control ticks per env step, Khatib's speed limit V_max [m/s] (None: none), and the torque
+    handling under the motors' limits (:mod:`drrac_gym.control.torque`)."""
 
     kp: float
     kd: float
@@ -48,7 +49,12 @@ class ControlDefaults(NamedTuple):
     physics_timestep: float
     ticks_per_step: int
     max_speed: float | None = None
+    torque_mode: str = "clip"
 
+
+#: The torque handling of the v1 envs (``torque_mode``): the law's cost over the torque box
+#: (docs/actuator-limits.md has the measurements that chose it over "scale").
+V1_TORQUE_MODE = "qp"
 
 NO_OUTLINE = Outline()
 

@@ -19,7 +19,7 @@ import numpy as np
 
 from drrac_gym.control.rotations import quat_to_mat
 from drrac_gym.errors import InvalidArgumentError
-from drrac_gym.robots.base import ControlDefaults, Outline, Robot
+from drrac_gym.robots.base import V1_TORQUE_MODE, ControlDefaults, Outline, Robot
 from drrac_gym.robots.puma560.ik import ik_pose, ik_wrist_centre, within_limits
 from drrac_gym.robots.puma560.kinematics import flange_jacobian, wrist_centre, wrist_centre_jacobian
 from drrac_gym.robots.puma560.limits import (
@@ -233,4 +233,5 @@ PUMA560 = Puma560Robot()
 #: The arm of the v1 envs: the motors' peak torques (Armstrong, Khatib & Burdick 1986), a default
 #: speed limit V_max = 0.5 m/s, the reachable set and goals within the joint limits.
 PUMA560_V1 = replace(PUMA560, actuator_limits=True, joint_limit_aware=True,
-                     defaults=PUMA560.defaults._replace(max_speed=0.5))
+                     defaults=PUMA560.defaults._replace(max_speed=0.5,
+                                                        torque_mode=V1_TORQUE_MODE))
