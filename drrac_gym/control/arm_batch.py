@@ -32,6 +32,7 @@ from .command import ORIENTATION_FORMS, task_acceleration
 from .controller import BatchLawResult, ResolvedAccelerationController
 from .damping import ConstantDamping, LinWuDamping, NakamuraDamping, as_damping
 from .laws import LAW_NAMES
+from .nullspace import NullspacePosture, nullspace_acceleration
 from .task_space import PositionSpace, TaskSpace
 
 __all__ = ["TORQUE_HOLDS", "BatchArmController", "BatchOutput", "check_joint_motors",
@@ -134,6 +135,9 @@ class BatchArmController:
         num_threads: threads of the compiled kernel over the arms (default 1).
         python_physics: run physics and measurement in Python even where the kernel is built
             (the kernel's reference).
+        nullspace: a posture task in the null space of the task Jacobian
+            (:mod:`~drrac_gym.control.nullspace`, eq. P) added to the law's q̈*, or None (the
+            paper's law). With one, the law runs in NumPy (:meth:`native_settings` is None).
     """
 
     #: The (N, ...) arrays with one row per arm.
@@ -160,6 +164,7 @@ class BatchArmController:
         torque_hold: str = "physics",
         num_threads: int = 1,
         python_physics: bool = False,
+        nullspace: NullspacePosture | None = None,
     ) -> None:
         self.models, self.datas = list(models), list(datas)
         if not self.datas or len(self.models) != len(self.datas):
@@ -174,8 +179,9 @@ class BatchArmController:
             "task_space": task_space, "law": law, "damping": damping, "kp": kp, "kd": kd,
             "max_speed": max_speed, "control_period": control_period,
             "driven_joints": driven_joints, "hold_kp": hold_kp, "hold_kd": hold_kd,
-            "base_position": base_position, "torque_hold": torque_hold,
+            "base_position": base_position, "torque_hold": torque_hold, "nullspace": nullspace,
         }
+        self.nullspace = nullspace
         self.task_space = PositionSpace() if task_space is None else task_space
         m = self.task_space.dim
         self.law_name = check.choice("controller", law, LAW_NAMES)
@@ -293,11 +299,12 @@ class BatchArmController:
         (``_tick.c``'s ``icfg`` int32 and ``dcfg`` float64) for ``ticks`` control ticks per call,
         or None where the law must run in NumPy: no kernel, ``python_physics``, a damping
         schedule other than :class:`LinWuDamping`, :class:`ConstantDamping` and
-        :class:`NakamuraDamping`, or more than 16 joints."""
+        :class:`NakamuraDamping`, more than 16 joints, or a null-space posture task."""
         damping, model = self.damping, self.models[0]
         kinds = {ConstantDamping: (0, ("rho",)), LinWuDamping: (1, ("rho_max", "sigma_0", "k")),
                  NakamuraDamping: (2, ("rho_0", "epsilon"))}
-        if self._run is None or type(damping) not in kinds or model.nv > 16:
+        if (self._run is None or type(damping) not in kinds or model.nv > 16
+                or self.nullspace is not None):
             return None
         kind, fields = kinds[type(damping)]
         ts = self.task_space
@@ -331,7 +338,12 @@ class BatchArmController:
             self.task_space.error(x, targets), v[:, self._xdot_rows], v[:, self._jdq_rows],
             self.kp, self.kd, max_speed=self.max_speed, speed_rows=self._position_rows,
         )
-        result = self.law.solve_batch(jac, a, qvel if self._all_driven else qvel[:, self._driven_ix])
+        qd = qvel if self._all_driven else qvel[:, self._driven_ix]
+        result = self.law.solve_batch(jac, a, qd)
+        if self.nullspace is not None:
+            ns, d = self.nullspace, self._driven_ix
+            result = result._replace(qdd=result.qdd + nullspace_acceleration(
+                result.Vt, result.sigma.shape[1], self.qpos[:, d], qd, ns.q_rest[d], ns.kp, ns.kd))
         if self._all_driven:
             return BatchOutput(x, result, result.qdd)
         qdd = np.empty(qvel.shape)

@@ -15,6 +15,8 @@ ENV_SPECS: dict[str, tuple[str, int]] = {
     "drrac_gym/TwoLink-v1": ("drrac_gym.envs.two_link:TwoLinkV1Env", 60),
     "drrac_gym/Puma560Position-v1": ("drrac_gym.envs.puma560:Puma560PositionV1Env", 100),
     "drrac_gym/Puma560Pose-v1": ("drrac_gym.envs.puma560:Puma560PoseV1Env", 100),
+    "drrac_gym/PandaPosition-v1": ("drrac_gym.envs.panda:PandaPositionV1Env", 100),
+    "drrac_gym/PandaPose-v1": ("drrac_gym.envs.panda:PandaPoseV1Env", 100),
 }
 
 

@@ -24,6 +24,7 @@ from gymnasium import spaces
 
 from drrac_gym import validation as check
 from drrac_gym.control import LAW_NAMES, SINGULAR_BAND, TORQUE_HOLDS, ArmController
+from drrac_gym.control.nullspace import NullspacePosture
 from drrac_gym.control.rotations import quat_to_mat
 from drrac_gym.envs.batch_step import MUJOCO_WARNINGS, command, observe, outcome
 from drrac_gym.envs.tick_loop import FAILURE_JOINT_SPEED, TickLoop, TickRecords
@@ -55,7 +56,8 @@ GOAL_LIMIT = 100.0
 
 class ArmEnv(gym.Env):
     """Base of the arm envs (not registered itself): ``ArmEnv(robot, task, site, driven_joints,
-    **kwargs)``. See the registered envs' docstrings for the tables."""
+    nullspace=None, **kwargs)`` (``nullspace``: a redundant arm's posture task,
+    :mod:`drrac_gym.control.nullspace`). See the registered envs' docstrings for the tables."""
 
     metadata: ClassVar[dict[str, Any]] = {"render_modes": list(RENDER_MODES), "render_fps": 20}
     #: σ_min below which the arm is in the singular band (where Lin–Wu damping is at its maximum).
@@ -69,6 +71,7 @@ class ArmEnv(gym.Env):
         task: PositionTask,
         site: str,
         driven_joints: Sequence[int] | None,
+        nullspace: NullspacePosture | None = None,
         /,
         *,
         controller: str = "drrac",
@@ -134,6 +137,7 @@ class ArmEnv(gym.Env):
             control_period=defaults.control_period if control_period is None else control_period,
             driven_joints=driven_joints, base_position=robot.base_position,
             torque_hold=torque_hold,
+            nullspace=nullspace,
         )
         self.tick_loop = TickLoop(self.controller, self.ticks_per_step)
         self._row = slice(0, 1)

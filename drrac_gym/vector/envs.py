@@ -5,6 +5,7 @@ from __future__ import annotations
 
 from drrac_gym.envs.arm_env import ArmEnv
 from drrac_gym.envs.mjcf_arm import MJCFArmEnv
+from drrac_gym.envs.panda import PandaPoseV1Env, PandaPositionV1Env
 from drrac_gym.envs.puma560 import (
     Puma560PoseEnv,
     Puma560PoseV1Env,
@@ -31,9 +32,11 @@ Puma560PositionV1VectorEnv = _batched(Puma560PositionV1Env)
 Puma560PoseVectorEnv = _batched(Puma560PoseEnv)
 Puma560PoseV1VectorEnv = _batched(Puma560PoseV1Env)
 MJCFArmVectorEnv = _batched(MJCFArmEnv)
+PandaPositionV1VectorEnv = _batched(PandaPositionV1Env)
+PandaPoseV1VectorEnv = _batched(PandaPoseV1Env)
 
 __all__ = [
-    "MJCFArmVectorEnv", "Puma560PoseV1VectorEnv", "Puma560PoseVectorEnv",
+    "MJCFArmVectorEnv", "PandaPoseV1VectorEnv", "PandaPositionV1VectorEnv", "Puma560PoseV1VectorEnv", "Puma560PoseVectorEnv",
     "Puma560PositionV1VectorEnv", "Puma560PositionVectorEnv", "TwoLinkV1VectorEnv",
     "TwoLinkVectorEnv",
 ]
