@@ -128,7 +128,9 @@ class PandaWorkspace:
         if key not in self._cache:
             if len(self._cache) >= CACHE_SIZE:
                 self._cache.clear()
-            self._cache[key] = self._fit(x)
+            nearest = self._fit(x)
+            self._cache[key] = nearest
+            self._cache[nearest.tobytes()] = nearest  # FK of a configuration in the box: inside
         return self._cache[key].copy()
 
     def _fit(self, x: np.ndarray) -> np.ndarray:
