@@ -41,3 +41,8 @@ drrac_gym/Puma560Position-v1:
   <<: *ppo_v1
 drrac_gym/Puma560Pose-v1:
   <<: *ppo_puma560pose
+# The Panda (untuned) starts from the PUMA's settings of the same task.
+drrac_gym/PandaPosition-v1:
+  <<: *ppo_v1
+drrac_gym/PandaPose-v1:
+  <<: *ppo_puma560pose

@@ -34,3 +34,8 @@ drrac_gym/Puma560Position-v1:
   <<: *td3_puma560position
 drrac_gym/Puma560Pose-v1:
   <<: *td3_puma560pose
+# The Panda (untuned) starts from the PUMA's settings of the same task.
+drrac_gym/PandaPosition-v1:
+  <<: *td3_puma560position
+drrac_gym/PandaPose-v1:
+  <<: *td3_puma560pose
