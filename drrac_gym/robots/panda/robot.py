@@ -21,7 +21,7 @@ from drrac_gym.errors import InvalidArgumentError
 from drrac_gym.robots.base import ASSETS, ControlDefaults, Robot
 from drrac_gym.robots.panda.kinematics import ee_pose, jacobian
 from drrac_gym.robots.panda.params import FLANGE_D, QLIM, QREADY
-from drrac_gym.robots.panda.reach import PandaWorkspace, follow, solve_ik
+from drrac_gym.robots.panda.reach import PATH_MIN_SIGMA, PandaWorkspace, follow, solve_ik
 
 __all__ = ["DEFAULTS", "MAX_EE_OFFSET", "PANDA_XML_PATH", "PandaRobot"]
 
@@ -37,12 +37,13 @@ MAX_EE_OFFSET = 0.5
 START_LIMIT_MARGIN = np.deg2rad(10.0)
 START_MIN_SIGMA = 0.05
 #: The way to a goal stays this far (rad, 5°) inside the ranges; an unreachable goal's way ends
-#: at its nearest point kept this far (m) inside the set (the scripted baselines' margin). After
-#: this many refused goals (a start of the user's from which no way stays inside) the next
-#: candidate is taken as it is.
+#: at its nearest point kept this far (m) inside the set (the scripted baselines' margin). A
+#: start with no branch (outside the ranges so shrunk, or within PATH_MIN_SIGMA of a singularity:
+#: a ``q0`` of the user's) takes the first candidate as it is, and so does a start after this
+#: many refused goals.
 GOAL_LIMIT_MARGIN = np.deg2rad(5.0)
 GOAL_MARGIN = 0.02
-GOAL_TRIES = 200
+GOAL_TRIES = 100
 #: Half-size [m] of the ``"absolute"`` box beyond the reach (0.855 m from the shoulder).
 BOX_MARGIN = 0.25
 SHOULDER = np.array([0.0, 0.0, 0.333])
@@ -113,9 +114,16 @@ class PandaRobot(Robot):
     ) -> np.ndarray:
         for _ in range(GOAL_TRIES):
             goal = self._goal_candidate(rng, unreachable_fraction, box)
-            if follow(q0, [self._way_end(goal)], None, self.ee_offset, _shrunk()) is not None:
+            if not self._has_branch(q0, pose=False) or follow(
+                    q0, [self._way_end(goal)], None, self.ee_offset, _shrunk()) is not None:
                 return goal
         return goal
+
+    def _has_branch(self, q0: np.ndarray, pose: bool) -> bool:
+        """Whether a way can start at q0: inside the shrunk ranges, off singularities."""
+        limits = _shrunk()
+        inside = bool(np.all((q0 >= limits[:, 0]) & (q0 <= limits[:, 1])))
+        return inside and self._sigma(q0, pose) >= PATH_MIN_SIGMA
 
     def _goal_candidate(self, rng: np.random.Generator, unreachable_fraction: float,
                         box: tuple[np.ndarray, np.ndarray]) -> np.ndarray:
@@ -136,7 +144,9 @@ class PandaRobot(Robot):
     def accepts_orientation(self, q0: np.ndarray, position: np.ndarray, quat: np.ndarray) -> bool:
         """The pose path from q0 to the position goal's way end with orientation ``quat`` (the
         geodesic) stays on q0's branch, 5° inside the ranges, off singularities of the 6 × 7
-        Jacobian."""
+        Jacobian (every orientation, from a start with no branch)."""
+        if not self._has_branch(q0, pose=True):
+            return True
         rotation = quat_to_mat(quat)
         return follow(q0, [self._way_end(position)], rotation, self.ee_offset, _shrunk()) is not None
 
