@@ -233,3 +233,14 @@ def test_points_beyond_the_stretched_arm_are_out_of_reach(workspace):
     reach = np.hypot(0.316, 0.0825) + np.hypot(0.384, 0.0825) + np.hypot(0.088, 0.107)
     x = np.array([0.0, 0.0, 0.333]) + (reach + 0.1) * np.array([0.6, 0.0, 0.8])
     assert workspace.distance(x) >= 0.1
+
+
+def test_site_kinematics_equals_the_analytic_kinematics():
+    from drrac_gym.robots.panda.model import SiteKinematics
+
+    site = SiteKinematics(0.05)
+    for q in random_q(20, seed=9):
+        p, r = site.pose(q)
+        np.testing.assert_allclose(p, kin.ee_pose(q, 0.05)[0], atol=1e-12)
+        np.testing.assert_allclose(r, kin.ee_pose(q, 0.05)[1], atol=1e-12)
+        np.testing.assert_allclose(site.jacobian(q), kin.jacobian(q, 0.05), atol=1e-12)

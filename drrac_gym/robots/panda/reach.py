@@ -27,7 +27,8 @@ from scipy.optimize import least_squares
 from scipy.spatial import cKDTree
 
 from drrac_gym.control.rotations import mat_to_quat, quat_to_mat, quat_to_rotvec, rotvec_to_quat
-from drrac_gym.robots.panda.kinematics import ee_pose, jacobian
+from drrac_gym.robots.panda.kinematics import ee_pose
+from drrac_gym.robots.panda.model import SiteKinematics
 from drrac_gym.robots.panda.params import QLIM
 from drrac_gym.robots.sampled_workspace import SampledWorkspace
 
@@ -54,38 +55,39 @@ _IK_ITERATIONS, _IK_TOLERANCE = 50, 1e-9
 
 
 def _task_error(q: np.ndarray, position: np.ndarray, rotation: np.ndarray | None,
-                ee_offset: float) -> np.ndarray:
+                kin: SiteKinematics) -> np.ndarray:
     """[p_target − p(q); θu of R_target R(q)ᵀ] (position only without ``rotation``)."""
-    p, r = ee_pose(q, ee_offset)
+    p, r = kin.pose(q)
     e = position - p
     if rotation is None:
         return e
     return np.r_[e, quat_to_rotvec(mat_to_quat(rotation @ r.T))]
 
 
-def solve_ik(q: np.ndarray, position: np.ndarray, rotation: np.ndarray | None, ee_offset: float,
-             qlim: np.ndarray = QLIM, iterations: int = _IK_ITERATIONS) -> np.ndarray | None:
+def solve_ik(q: np.ndarray, position: np.ndarray, rotation: np.ndarray | None,
+             kin: SiteKinematics, qlim: np.ndarray = QLIM, iterations: int = _IK_ITERATIONS
+             ) -> np.ndarray | None:
     """Newton's method with the pseudo-inverse of the task Jacobian (position rows, or all six
     with ``rotation`` (3, 3)) from q (7,), each iterate clipped into ``qlim``: the configuration
     (7,) whose end-effector is within 1e-9 (m, rad) of the target, or None."""
     rows = slice(0, 3) if rotation is None else slice(0, 6)
     q = np.array(q, dtype=float)
     for _ in range(iterations):
-        e = _task_error(q, position, rotation, ee_offset)
+        e = _task_error(q, position, rotation, kin)
         if float(e @ e) < _IK_TOLERANCE**2:
             return q
-        q = np.clip(q + np.linalg.pinv(jacobian(q, ee_offset)[rows]) @ e, qlim[:, 0], qlim[:, 1])
+        q = np.clip(q + np.linalg.pinv(kin.jacobian(q)[rows]) @ e, qlim[:, 0], qlim[:, 1])
     return None
 
 
 def follow(q0: np.ndarray, points: list[np.ndarray], rotation: np.ndarray | None,
-           ee_offset: float, qlim: np.ndarray, steps: int = 16) -> np.ndarray | None:
+           kin: SiteKinematics, qlim: np.ndarray, steps: int = 16) -> np.ndarray | None:
     """Track the straight legs from q0's end-effector through ``points`` (positions (3,), base
     frame), and, with ``rotation`` (3, 3), the geodesic from q0's orientation to it over the
     first leg: the configuration at the end, or None if on the way the IK leaves ``qlim``,
     jumps, or comes within :data:`PATH_MIN_SIGMA` of a singularity (``steps`` + 1 points a leg)."""
     q = np.asarray(q0, dtype=float)
-    p0, r0 = ee_pose(q, ee_offset)
+    p0, r0 = kin.pose(q)
     turn = None if rotation is None else quat_to_rotvec(mat_to_quat(r0.T @ rotation))
     rows = slice(0, 3) if rotation is None else slice(0, 6)
     corners = [p0, *points]
@@ -94,10 +96,10 @@ def follow(q0: np.ndarray, points: list[np.ndarray], rotation: np.ndarray | None
             r = None
             if turn is not None:
                 r = rotation if leg else r0 @ quat_to_mat(rotvec_to_quat(t * turn))
-            nxt = solve_ik(q, a + t * (b - a), r, ee_offset, qlim)
+            nxt = solve_ik(q, a + t * (b - a), r, kin, qlim)
             if nxt is None or np.max(np.abs(nxt - q)) > PATH_MAX_JUMP:
                 return None
-            sigma = np.linalg.svd(jacobian(nxt, ee_offset)[rows], compute_uv=False)[-1]
+            sigma = np.linalg.svd(kin.jacobian(nxt)[rows], compute_uv=False)[-1]
             if sigma < PATH_MIN_SIGMA:
                 return None
             q = nxt
@@ -114,6 +116,8 @@ class PandaWorkspace:
         self._qs = rng.uniform(QLIM[:, 0], QLIM[:, 1], (samples, 7))
         self.sampled = SampledWorkspace(ee_pose(self._qs, self.ee_offset)[0], RESOLUTION)
         self._tree = cKDTree(self.sampled.points)
+        #: MuJoCo's kinematics of this end-effector (:class:`SiteKinematics`).
+        self.kinematics = SiteKinematics(self.ee_offset)
         self._cache: dict[bytes, np.ndarray] = {}
 
     @property
@@ -138,12 +142,13 @@ class PandaWorkspace:
         if d[0] <= RESOLUTION:
             return x.copy()
         best, best_distance = x, np.inf
+        kin = self.kinematics
         for i in index.tolist():
-            fit = least_squares(lambda q: ee_pose(q, self.ee_offset)[0] - x, self._qs[i],
-                                jac=lambda q: jacobian(q, self.ee_offset)[:3],
+            fit = least_squares(lambda q: kin.pose(q)[0] - x, self._qs[i],
+                                jac=lambda q: kin.jacobian(q)[:3],
                                 bounds=(QLIM[:, 0], QLIM[:, 1]), xtol=1e-12, ftol=1e-12,
                                 max_nfev=MAX_EVALUATIONS)
-            point = ee_pose(fit.x, self.ee_offset)[0]
+            point = kin.pose(fit.x)[0]
             distance = float(np.linalg.norm(point - x))
             if distance < best_distance:
                 best, best_distance = point, distance

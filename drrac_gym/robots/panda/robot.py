@@ -18,15 +18,14 @@ import numpy as np
 from drrac_gym import validation as check
 from drrac_gym.control.rotations import quat_to_mat
 from drrac_gym.errors import InvalidArgumentError
-from drrac_gym.robots.base import ASSETS, ControlDefaults, Robot
-from drrac_gym.robots.panda.kinematics import ee_pose, jacobian
-from drrac_gym.robots.panda.params import FLANGE_D, QLIM, QREADY
+from drrac_gym.robots.base import ControlDefaults, Robot
+from drrac_gym.robots.panda.kinematics import ee_pose
+from drrac_gym.robots.panda.model import load_panda_model
+from drrac_gym.robots.panda.params import QLIM, QREADY
 from drrac_gym.robots.panda.reach import PATH_MIN_SIGMA, PandaWorkspace, follow, solve_ik
 
-__all__ = ["DEFAULTS", "MAX_EE_OFFSET", "PANDA_XML_PATH", "PandaRobot"]
+__all__ = ["DEFAULTS", "MAX_EE_OFFSET", "PandaRobot"]
 
-#: Path of the shipped MJCF file.
-PANDA_XML_PATH = ASSETS / "panda.xml"
 #: The PUMA's gains and timing, and v1's speed limit (well below Franka's 1.7 m/s).
 DEFAULTS = ControlDefaults(kp=64.0, kd=16.0, control_period=0.003, physics_timestep=0.001,
                            ticks_per_step=15, max_speed=0.5)
@@ -82,9 +81,7 @@ class PandaRobot(Robot):
 
     def load_model(self) -> mujoco.MjModel:
         """The compiled ``panda.xml`` with site ``ee`` moved to ``ee_offset`` past the flange."""
-        model = mujoco.MjModel.from_xml_path(str(PANDA_XML_PATH))
-        model.site_pos[model.site("ee").id] = (0.0, 0.0, FLANGE_D + self.ee_offset)
-        return model
+        return load_panda_model(self.ee_offset)
 
     @property
     def workspace(self) -> PandaWorkspace:
@@ -98,7 +95,7 @@ class PandaRobot(Robot):
         return SHOULDER - half, SHOULDER + half
 
     def _sigma(self, q: np.ndarray, pose: bool) -> float:
-        jac = jacobian(q, self.ee_offset)[: 6 if pose else 3]
+        jac = self.workspace.kinematics.jacobian(q)[: 6 if pose else 3]
         return float(np.linalg.svd(jac, compute_uv=False)[-1])
 
     def sample_start(self, rng: np.random.Generator, pose: bool) -> np.ndarray:
@@ -115,7 +112,7 @@ class PandaRobot(Robot):
         for _ in range(GOAL_TRIES):
             goal = self._goal_candidate(rng, unreachable_fraction, box)
             if not self._has_branch(q0, pose=False) or follow(
-                    q0, [self._way_end(goal)], None, self.ee_offset, _shrunk()) is not None:
+                    q0, [self._way_end(goal)], None, self.workspace.kinematics, _shrunk()) is not None:
                 return goal
         return goal
 
@@ -148,7 +145,8 @@ class PandaRobot(Robot):
         if not self._has_branch(q0, pose=True):
             return True
         rotation = quat_to_mat(quat)
-        return follow(q0, [self._way_end(position)], rotation, self.ee_offset, _shrunk()) is not None
+        return follow(q0, [self._way_end(position)], rotation, self.workspace.kinematics,
+                      _shrunk()) is not None
 
     def inverse_kinematics(
         self, position: np.ndarray, rotation: np.ndarray | None, branch: Any
@@ -162,7 +160,7 @@ class PandaRobot(Robot):
                 f"branch must be 7 finite joint angles (rad) to start the Panda's IK from, got {branch!r}"
             )
         q = solve_ik(np.asarray(start, dtype=float), np.asarray(position, dtype=float), rotation,
-                     self.ee_offset, QLIM, _IK_ITERATIONS)
+                     self.workspace.kinematics, QLIM, _IK_ITERATIONS)
         if q is None:
             raise InvalidArgumentError(
                 f"no configuration within the joint limits reached from {np.round(start, 4).tolist()} "
