@@ -44,7 +44,7 @@ def nullspace_acceleration(Vt: np.ndarray, rank: int, q: np.ndarray, qd: np.ndar
     return np.matmul(null.transpose(0, 2, 1), along)[:, :, 0]
 
 
-@dataclass(frozen=True)
+@dataclass(frozen=True, eq=False)
 class NullspacePosture:
     """Eq. (P)'s gains ``kp`` [1/s²], ``kd`` [1/s] and rest posture ``q_rest`` (nv,) [rad] (the
     driven joints' entries are used)."""
