@@ -33,6 +33,7 @@ from .command import task_acceleration
 from .controller import BatchLawResult, ResolvedAccelerationController
 from .damping import LinWuDamping, as_damping
 from .laws import LAW_NAMES, LAWS, singular_values
+from .nullspace import NullspacePosture, nullspace_acceleration
 from .spec import ControllerSpec, pack
 from .task_space import PositionSpace, TaskSpace
 from .torque import QP_MIN_RHO, TORQUE_MODES, box_qp, qp_problem, scale_factor
@@ -140,6 +141,9 @@ class BatchArmController:
             limits in the model all three are the computed torque itself.
         qp_max_iter: the qp's iteration bound (then it falls back to ``"scale"``).
         num_threads: threads of the compiled step over the arms (default 1).
+        nullspace: a posture task in the null space of the task Jacobian
+            (:mod:`~drrac_gym.control.nullspace`, eq. P) added to the law's q̈*, or None (the
+            paper's law). With one, the law runs in NumPy (:meth:`compiled_spec` is None).
     """
 
     #: The (N, ...) arrays with one row per arm.
@@ -168,6 +172,7 @@ class BatchArmController:
         torque_mode: str = "clip",
         qp_max_iter: int = 50,
         num_threads: int = 1,
+        nullspace: NullspacePosture | None = None,
     ) -> None:
         self.models, self.datas = list(models), list(datas)
         if not self.datas or len(self.models) != len(self.datas):
@@ -183,8 +188,9 @@ class BatchArmController:
             "max_speed": max_speed, "control_period": control_period,
             "driven_joints": driven_joints, "hold_kp": hold_kp, "hold_kd": hold_kd,
             "base_position": base_position, "torque_hold": torque_hold,
-            "torque_mode": torque_mode, "qp_max_iter": qp_max_iter,
+            "torque_mode": torque_mode, "qp_max_iter": qp_max_iter, "nullspace": nullspace,
         }
+        self.nullspace = nullspace
         self.task_space = PositionSpace() if task_space is None else task_space
         m = self.task_space.dim
         self.law_name = check.choice("controller", law, LAW_NAMES)
@@ -312,7 +318,10 @@ class BatchArmController:
     def compiled_spec(self, ticks: int, failure_speed: float) -> bytes | None:
         """:attr:`spec` as the compiled step's ``spec_t`` (:func:`~drrac_gym.control.spec.pack`)
         for ``ticks`` control ticks per call and a failure speed [rad/s], or None where only
-        Python runs it (a damping schedule of the user's, more than 16 joints)."""
+        Python runs it (a damping schedule of the user's, more than 16 joints, a null-space
+        posture task)."""
+        if self.nullspace is not None:
+            return None
         ts = self.task_space
         return pack(self.spec, nv=self.models[0].nv, task_rows=tuple(ts.rows),
                     axes=(0, 1, 2) if ts.needs_rotation else tuple(ts.rows),
@@ -340,6 +349,10 @@ class BatchArmController:
         )
         qd = qvel if self._all_driven else qvel[:, self._driven_ix]
         result = self.law.solve_batch(jac, a, qd)
+        if self.nullspace is not None:
+            ns, d = self.nullspace, self._driven_ix
+            result = result._replace(qdd=result.qdd + nullspace_acceleration(
+                result.Vt, result.sigma.shape[1], self.qpos[:, d], qd, ns.q_rest[d], ns.kp, ns.kd))
         if self._all_driven:
             qdd = result.qdd
         else:

@@ -43,8 +43,7 @@ def scale_factor(a: np.ndarray, h: np.ndarray, limit: np.ndarray) -> tuple[float
             bound = (-li - hi) / ai
         else:
             continue
-        if bound < s:
-            s = bound
+        s = min(s, bound)
     return max(s, 0.0), False
 
 
@@ -65,7 +64,6 @@ def box_qp(H: np.ndarray, g: np.ndarray, lower: np.ndarray, upper: np.ndarray,
     active-set method from the warm start ``active`` (its free entries start at the box's
     projection of the unconstrained optimum). Finite: each iteration fixes a blocking bound or
     frees the bound of the most negative multiplier."""
-    n = g.size
     W = np.asarray(active, dtype=np.int8).copy()
     x = np.clip(np.linalg.solve(H, g), lower, upper)
     x[W < 0], x[W > 0] = lower[W < 0], upper[W > 0]

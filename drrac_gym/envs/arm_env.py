@@ -33,6 +33,7 @@ from drrac_gym.control import (
     TickRecords,
     kernel,
 )
+from drrac_gym.control.nullspace import NullspacePosture
 from drrac_gym.control.rotations import quat_to_mat
 from drrac_gym.envs import rendering as r
 from drrac_gym.envs.batch_step import MUJOCO_WARNINGS, command, observe, outcome
@@ -64,7 +65,8 @@ GOAL_LIMIT = 100.0
 
 class ArmEnv(gym.Env):
     """Base of the arm envs (not registered itself): ``ArmEnv(robot, task, site, driven_joints,
-    **kwargs)``. See the registered envs' docstrings for the tables."""
+    nullspace=None, **kwargs)`` (``nullspace``: a redundant arm's posture task,
+    :mod:`drrac_gym.control.nullspace`). See the registered envs' docstrings for the tables."""
 
     metadata: ClassVar[dict[str, Any]] = {"render_modes": list(RENDER_MODES), "render_fps": 20}
     #: σ_min below which the arm is in the singular band (where Lin–Wu damping is at its maximum).
@@ -78,6 +80,7 @@ class ArmEnv(gym.Env):
         task: PositionTask,
         site: str,
         driven_joints: Sequence[int] | None,
+        nullspace: NullspacePosture | None = None,
         /,
         *,
         controller: str = "drrac",
@@ -145,6 +148,7 @@ class ArmEnv(gym.Env):
             driven_joints=driven_joints, base_position=robot.base_position,
             torque_hold=torque_hold,
             torque_mode=defaults.torque_mode if torque_mode == "default" else torque_mode,
+            nullspace=nullspace,
         )
         self.tick_loop = TickLoop(self.controller, self.ticks_per_step)
         kernel.warn_if_missing()

@@ -78,7 +78,10 @@ def test_compute_reward_equals_the_step_reward_for_any_goal(make_env, env_id, co
         assert env.compute_reward(achieved[-1], relabel, infos[-1]) == rewards[-1]
     # The redundant 3-link arm's DARAC swing grows into a numerical failure before it enters the
     # singular band: there the goal-free term that relabelling must carry is the failure penalty.
-    assert any(info["reward_degenerate_speed"] < 0 or info["reward_failure"] < 0 for info in infos)
+    # The Panda's joint limits stop it before the singular band (sigma_min about 0.05 there).
+    if not env_id.startswith("drrac_gym/Panda"):
+        assert any(info["reward_degenerate_speed"] < 0 or info["reward_failure"] < 0
+                   for info in infos)
     assert any(info["reward_target_jump"] < 0 for info in infos)
 
 
