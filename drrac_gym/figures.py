@@ -57,6 +57,23 @@ def fluctuation_figure(runs: dict[str, ScenarioRun], path: str, title: str) -> s
     return _save(fig, path)
 
 
+def torque_mode_figure(runs: dict[str, dict[str, ScenarioRun]], path: str, title: str) -> str:
+    """|v_minᵀq̇| against time under each torque handling (``runs``: torque_mode -> law -> run),
+    log scale, one panel per mode."""
+    fig = Figure(figsize=(8, 2.6 * len(runs)))
+    axes = fig.subplots(len(runs), 1, sharex=True, squeeze=False)[:, 0]
+    for ax, (mode, laws) in zip(axes, runs.items()):
+        for name, run in laws.items():
+            ax.semilogy(run.trace["time"], np.maximum(run.trace["degenerate_speed"], 1e-9),
+                        color=COLORS[name], label=LABELS[name], lw=1.0)
+        ax.set_ylabel(f"|v_minᵀ q̇| (rad/s)\ntorque_mode={mode!r}")
+        ax.grid(alpha=0.3, which="both")
+    axes[0].legend()
+    axes[-1].set_xlabel("time (s)")
+    fig.suptitle(title)
+    return _save(fig, path)
+
+
 def error_figure(runs: dict[str, ScenarioRun], path: str, title: str) -> str:
     """Fig. 5: tip error against time, log scale."""
     fig = Figure(figsize=(8, 4))

@@ -25,7 +25,9 @@ from tabulate import tabulate
 
 from drrac_gym import figures
 from drrac_gym.control import SINGULAR_BAND
+from drrac_gym.control.torque import TORQUE_MODES
 from drrac_gym.metrics import episode_metrics
+from drrac_gym.robots.base import V1_TORQUE_MODE
 from drrac_gym.robots.puma560 import QLIM, Puma560WristWorkspace
 from drrac_gym.scenarios import (
     PUMA_EXP1,
@@ -316,46 +318,104 @@ def exp2_claims(laws: dict[str, ScenarioRun], s: dict[str, dict[str, float | Non
 
 #: Figs. 3/4 and experiment 2 on the v1 envs: the same starts, targets, gains and (PUMA) the
 #: paper's 0.1 m/s, with the motors' torque limits the only change (no speed limit on the
-#: two-link arm, as in the paper); then Figs. 3/4 with the v1 default V_max of 1.0 m/s.
-TORQUE_LIMITED = (
-    replace(TWO_LINK_OUTSIDE, name="two_link_outside_v1", env_id="drrac_gym/TwoLink-v1",
-            env_kwargs={**TWO_LINK_OUTSIDE.env_kwargs, "max_speed": None},
-            description=TWO_LINK_OUTSIDE.description + ", torques limited to 25 / 8 N m (v1)"),
-    replace(PUMA_EXP2, name="puma_exp2_v1", env_id="drrac_gym/Puma560Position-v1",
-            description=PUMA_EXP2.description + ", the PUMA's peak torques (v1)"),
-    replace(TWO_LINK_OUTSIDE, name="two_link_outside_v1_vmax", env_id="drrac_gym/TwoLink-v1",
-            description=TWO_LINK_OUTSIDE.description + ", torques limited, V_max 1.0 m/s (v1 "
-            "defaults)"),
-)
+#: two-link arm, as in the paper), under each ``torque_mode`` at 0.5, 1 and 2 times the limits;
+#: and Figs. 3/4 under each mode at the speed limits of :data:`SPEEDS`.
+LIMIT_SCALES = (0.5, 1.0, 2.0)
+SPEEDS = (None, 1.0, 0.5, 0.25)
+_TWO_LINK_V1 = replace(TWO_LINK_OUTSIDE, name="two_link_outside_v1",
+                       env_id="drrac_gym/TwoLink-v1", env_kwargs={"max_speed": None},
+                       description=TWO_LINK_OUTSIDE.description + ", torques limited (v1)")
+_PUMA_EXP2_V1 = replace(PUMA_EXP2, name="puma_exp2_v1", env_id="drrac_gym/Puma560Position-v1",
+                        description=PUMA_EXP2.description + ", torques limited (v1)")
+
+
+def _variant(scenario: Scenario, mode: str, scale: float = 1.0,
+             speed: float | None | str = "keep") -> Scenario:
+    """``scenario`` under ``torque_mode=mode`` at ``scale`` times the limits (and a speed limit:
+    the run then lasts until 1 s after a straight path to the boundary would end)."""
+    kwargs, duration = {**scenario.env_kwargs, "torque_mode": mode}, scenario.duration
+    suffix = f"{mode}_x{scale:g}"
+    if speed != "keep":
+        kwargs["max_speed"] = speed
+        suffix += f"_vmax{speed}"
+        if speed is not None:
+            duration = max(duration, 1.0 + 0.4 / speed + 1.0)
+    return replace(scenario, name=f"{scenario.name}_{suffix}", env_kwargs=kwargs,
+                   limit_scale=scale, duration=duration)
+
+
+TORQUE_STUDY = {(sc.name, mode, scale): _variant(sc, mode, scale)
+                for sc in (_TWO_LINK_V1, _PUMA_EXP2_V1) for mode in TORQUE_MODES
+                for scale in LIMIT_SCALES}
+SPEED_STUDY = {(mode, speed): _variant(_TWO_LINK_V1, mode, 1.0, speed)
+               for mode in TORQUE_MODES for speed in SPEEDS}
+
+
+def _rests(runs: Runs, scenario: Scenario) -> list[Claim]:
+    """Figs. 3/4 over the run's last second (issue 28's criteria): RMS |v_minᵀq̇| (DARAC > 1,
+    DRRAC < 0.01 rad/s) and the range of the tip error (DRRAC < 1e-5 m)."""
+    laws = _laws(runs, scenario)
+    last = {c: slice(-round(1.0 / r.control_period), None) for c, r in laws.items()}
+    rms = {c: float(np.sqrt(np.mean(r.trace["degenerate_speed"][last[c]] ** 2)))
+           for c, r in laws.items()}
+    spread = {c: float(np.ptp(r.error[last[c]])) for c, r in laws.items()}
+    return [_claim(scenario.name, "DRRAC comes to rest at the boundary; DARAC swings",
+                   "RMS |v_minᵀq̇| over the last second (rad/s)", rms,
+                   "DARAC > 1, DRRAC < 0.01", lambda a, b: a > 1.0 and b < 0.01),
+            _claim(scenario.name, "DRRAC's tip stays put", "range of the tip error over the "
+                   "last second (m)", spread, "DRRAC < 1e-5", lambda a, b: b < 1e-5)]
+
+
+def _claims_of(runs: Runs, scenario: Scenario, base: Scenario) -> list[Claim]:
+    laws = _laws(runs, scenario)
+    if base is _TWO_LINK_V1:
+        return _rests(runs, scenario)
+    return exp2_claims(laws, {c: puma_position_summary(r) for c, r in laws.items()},
+                       scenario.name)
 
 
 def torque_limits(runs: Runs, out_dir: str) -> GroupResult:
-    """Which of the paper's claims survive the motors' torque limits: the Fig. 3/4 and
-    experiment 2 claims measured on the v1 runs (Figs. 3/4 also with the v1 default V_max), as a table (they are not the paper's claims
-    under its own setting, so they do not decide the exit code), with the share of ticks in
-    which a joint saturated and the largest applied torque; figures of both runs."""
-    two_link, exp2, slowed = (_laws(runs, sc) for sc in TORQUE_LIMITED)
-    measured = fig34_claims({c: two_link_summary(r) for c, r in two_link.items()},
-                            TORQUE_LIMITED[0].name)
-    measured += exp2_claims(exp2, {c: puma_position_summary(r) for c, r in exp2.items()},
-                            TORQUE_LIMITED[1].name)
-    measured += fig34_claims({c: two_link_summary(r) for c, r in slowed.items()},
-                             TORQUE_LIMITED[2].name)
-    rows = [(c.scenario, c.claim, c.quantity, c.darac, c.drrac, c.criterion,
-             "holds" if c.passed else "does not hold") for c in measured]
-    saturation = [(sc.name, law, float(np.mean(r.trace["saturated"].any(axis=1))),
-                   float(np.max(np.abs(r.trace["torque"]))))
-                  for sc, laws in zip(TORQUE_LIMITED, (two_link, exp2, slowed))
-                  for law, r in laws.items()]
+    """Which of the paper's claims survive the motors' torque limits under each torque handling
+    (docs/actuator-limits.md): whether DRRAC rests at the Figs. 3/4 boundary (:func:`_rests`)
+    and the experiment 2 claims, on the v1 runs at 0.5, 1 and 2 times the limits; the Figs. 3/4
+    rest at the speed limits of :data:`SPEEDS`; as tables (not the paper's claims under its own setting, so they do not decide the exit code);
+    the share of ticks with a saturated joint, the peak torque and the fallbacks; a figure of
+    |v_minᵀq̇| under each mode."""
+    rows, saturation = [], []
+    for (name, mode, scale), scenario in TORQUE_STUDY.items():
+        base = _TWO_LINK_V1 if name == _TWO_LINK_V1.name else _PUMA_EXP2_V1
+        for c in _claims_of(runs, scenario, base):
+            rows.append((name, mode, f"{scale:g}×", c.quantity, c.darac, c.drrac, c.criterion,
+                         "holds" if c.passed else "does not hold"))
+        for law, r in _laws(runs, scenario).items():
+            fallback = r.trace.get("torque_fallback")
+            saturation.append((name, mode, f"{scale:g}×", law,
+                               float(np.mean(r.trace["saturated"].any(axis=1))),
+                               float(np.max(np.abs(r.trace["torque"]))),
+                               0 if fallback is None else int(fallback.sum())))
+    speed_rows = []
+    for (mode, speed), scenario in SPEED_STUDY.items():
+        for c in _claims_of(runs, scenario, _TWO_LINK_V1):
+            speed_rows.append((mode, "none" if speed is None else f"{speed:g}", c.quantity,
+                               c.darac, c.drrac, "holds" if c.passed else "does not hold"))
+    by_mode = {mode: _laws(runs, TORQUE_STUDY[_TWO_LINK_V1.name, mode, 1.0])
+               for mode in TORQUE_MODES}
     return GroupResult(
-        tables=[_table("the paper's claims under the motors' torque limits (v1)", rows,
-                       ("scenario", "claim", "quantity", "DARAC", "DRRAC", "criterion", "v1")),
+        tables=[_table("the paper's claims under the motors' torque limits (v1), by torque_mode "
+                       "and limit scale", rows, ("scenario", "torque_mode", "limits",
+                                                 "quantity", "DARAC", "DRRAC", "criterion",
+                                                 "v1")),
+                _table("Figs. 3/4 on TwoLink-v1 by speed limit V_max (m/s)", speed_rows,
+                       ("torque_mode", "V_max", "quantity", "DARAC", "DRRAC", "claim")),
                 _table("torque saturation", saturation,
-                       ("scenario", "controller", "share of ticks saturated", "peak |τ| (N m)"))],
-        figures=[figures.fluctuation_figure(two_link, os.path.join(out_dir, "two_link_outside_v1.png"),
-                                            TORQUE_LIMITED[0].description),
-                 figures.puma_path_figure(exp2, os.path.join(out_dir, "puma_exp2_v1.png"),
-                                          TORQUE_LIMITED[1].description)],
+                       ("scenario", "torque_mode", "limits", "controller",
+                        "share of ticks saturated", "peak |τ| (N m)", "fallback ticks"))],
+        figures=[figures.torque_mode_figure(by_mode, os.path.join(out_dir, "torque_modes.png"),
+                                            _TWO_LINK_V1.description),
+                 figures.puma_path_figure(_laws(runs, TORQUE_STUDY[_PUMA_EXP2_V1.name,
+                                                                    V1_TORQUE_MODE, 1.0]),
+                                          os.path.join(out_dir, "puma_exp2_v1.png"),
+                                          _PUMA_EXP2_V1.description)],
     )
 
 
@@ -470,7 +530,8 @@ SCENARIO_GROUPS: dict[str, Group] = {
         Group("puma_exp2", _compared(PUMA_EXP2), puma_exp2),
         Group("puma_exp3", sum(map(_compared, EXP3_FORMS), ()) + _compared(PUMA_ONE_SAMPLE),
               puma_exp3),
-        Group("torque_limits", sum(map(_compared, TORQUE_LIMITED), ()), torque_limits),
+        Group("torque_limits", sum(map(_compared, (*TORQUE_STUDY.values(),
+                                                    *SPEED_STUDY.values())), ()), torque_limits),
     )
 }
 GROUPS = tuple(SCENARIO_GROUPS)

@@ -14,6 +14,7 @@ from typing import Any
 import gymnasium as gym
 import numpy as np
 
+from drrac_gym.control import ArmController, TickLoop
 from drrac_gym.control.rotations import mat_to_quat
 from drrac_gym.metrics import concatenate_ticks, episode_metrics
 from drrac_gym.robots.puma560 import QR, Puma560WristWorkspace, base_to_paper, fk, paper_to_base
@@ -31,6 +32,7 @@ class Scenario:
         duration: simulated time (s).
         env_kwargs: constructor kwargs besides ``controller``.
         description: one line for tables and figure titles.
+        limit_scale: factor on the motors' torque limits (``ctrlrange``) of a v1 env.
     """
 
     name: str
@@ -40,6 +42,7 @@ class Scenario:
     duration: float
     env_kwargs: dict[str, Any] = field(default_factory=dict)
     description: str = ""
+    limit_scale: float = 1.0
 
 
 @dataclass
@@ -95,6 +98,11 @@ def scenario_steps(
     env = gym.make(scenario.env_id, max_episode_steps=2**62, **kwargs)
     try:
         base = env.unwrapped
+        if scenario.limit_scale != 1.0:
+            base.model.actuator_ctrlrange[:] *= scenario.limit_scale
+            base.controller = ArmController(base.model, base.data, base.controller.site,
+                                            **base.controller.settings)
+            base.tick_loop = TickLoop(base.controller, base.ticks_per_step)
         _, info = env.reset(
             seed=0, options={**scenario.reset_options, "goal": np.asarray(scenario.target)}
         )

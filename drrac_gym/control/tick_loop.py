@@ -203,8 +203,9 @@ class TickLoop:
         driven = ctl._driven_ix
         speeds = np.abs(np.matmul(vt[..., :mdim, :], qvel[..., driven, None])[..., 0])
         saturated = None
-        if self.torque_limits is not None:  # MuJoCo applies ctrl clamped to ctrlrange
-            torque = np.clip(torque, -self.torque_limits, self.torque_limits)
+        if self.torque_limits is not None:
+            if not self._torque_fields:  # "clip": MuJoCo applies ctrl clamped to ctrlrange
+                torque = np.clip(torque, -self.torque_limits, self.torque_limits)
             saturated = np.abs(torque) >= self.torque_limits * (1.0 - 1e-12)
         kept = dict(zip(("torque_scale", "active_joints", "torque_fallback"), handling))
         return TickRecords(

@@ -144,13 +144,15 @@ def test_physics_agrees_with_the_plain_computed_torque_loop(env_id, torque_hold)
 
 
 @pytest.mark.skipif(RUN is None, reason=f"no compiled step: {REASON}")
+@pytest.mark.parametrize("torque_mode", ["clip", "scale"])
 @pytest.mark.parametrize("torque_hold", ["physics", "control"])
 @pytest.mark.parametrize("env_id", ENV_IDS)
-def test_compiled_physics_is_the_python_physics_bit_for_bit(env_id, torque_hold):
+def test_compiled_physics_is_the_python_physics_bit_for_bit(env_id, torque_hold, torque_mode):
     """Each tick of a compiled step, replayed in Python from the same MjData with the q̈* the
     compiled law chose: the same torque and, at the next tick, the same state to the last bit
-    (the same MuJoCo calls in the same order)."""
-    env = gym.make(env_id, torque_hold=torque_hold).unwrapped
+    (the same MuJoCo calls in the same order, and the same arithmetic for the scale). The qp's
+    two implementations sum in other orders: tests/control/test_native_law.py compares them."""
+    env = gym.make(env_id, torque_hold=torque_hold, torque_mode=torque_mode).unwrapped
     assert env.tick_loop.compiled
     env.reset(seed=6)
     rng = np.random.default_rng(4)
