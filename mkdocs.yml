@@ -57,6 +57,8 @@ nav:
       - The PUMA 560 model: puma560.md
   - Vector envs: vector.md
   - Controllers and equations: controllers.md
+  - Actuator limits: actuator-limits.md
+  - Redundant arms: panda.md
   - Evaluation and metrics: evaluation.md
   - Training and pretrained policies: training.md
   - Sweeps (many seeds, Ray, rliable): sweeps.md

@@ -224,7 +224,7 @@ POSE_ARGUMENTS = (
 )
 HISTORY = """## Version History
 - v1: initial version (unreleased until 0.2.0), in the v1 setting of the PUMA and two-link envs:
-  motor torque limits applied by MuJoCo (the computed torque is clipped per joint), default
+  motor torque limits (``torque_mode``, default ``"qp"``: the law's cost over the torque box), default
   Khatib speed limit V_max = 0.5 m/s, joint-limit-aware reachable set and goals on the start's
   branch; K_P 64, K_D 16, Δt 3 ms, MuJoCo timestep 1 ms, 15 ticks per step (the PUMA's)."""
 _DEFAULTS = {**ROBOT.defaults._asdict(), "camera": '`"three_quarter"` (also `"front"`)'}

@@ -239,7 +239,9 @@ V1_HISTORY = V0_HISTORY + """
   1 mm point added before v1's first release); the pose env's goal orientations keep the
   wrist 5° inside its limits on the way, and a position that admits none of 20 orientations
   is drawn again (also before v1's first release). The pose env's default orientation error is ``"theta"`` (e_o = θu: the orientation rows at the stated K_P,
-  K_D; v0 keeps ``"sin_half"``)."""
+  K_D; v0 keeps ``"sin_half"``). Changed in place before release (issue 28): ``torque_mode``
+  (default ``"qp"``: the law's cost over the torque box; ``"clip"`` is the per-joint saturation
+  of before, ``"scale"`` keeps the acceleration's direction)."""
 _DEFAULTS_V1 = {**_DEFAULTS, **PUMA560_V1.defaults._asdict()}
 document(Puma560PositionEnv, _DEFAULTS)
 document(Puma560PoseEnv, _DEFAULTS, POSE_ARGUMENTS)

@@ -113,4 +113,7 @@ document(TwoLinkV1Env, {**ROBOT_V1.defaults._asdict(), "camera": _CAMERA}, histo
   there, ``info["ticks"]["torque"]`` is the applied torque and ``info["ticks"]["saturated"]``
   says which joints saturated. Default Khatib speed limit V_max = 1.0 m/s (eqs. 37–38): the
   detour baseline's torques stay below the limits while the goal policy's fluctuation at the
-  boundary under DARAC remains. The arm has no joint limits: its reachable set is v0's.""")
+  boundary under DARAC remains. The arm has no joint limits: its reachable set is v0's.
+  Changed in place before release (issue 28): ``torque_mode`` (default ``"qp"``: the law's cost
+  over the torque box; ``"clip"`` is the per-joint saturation of before, ``"scale"`` keeps the
+  acceleration's direction); DRRAC now rests at the boundary where clipping made it swing.""")

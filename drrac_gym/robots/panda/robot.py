@@ -18,7 +18,7 @@ import numpy as np
 from drrac_gym import validation as check
 from drrac_gym.control.rotations import quat_to_mat
 from drrac_gym.errors import InvalidArgumentError
-from drrac_gym.robots.base import ControlDefaults, Robot
+from drrac_gym.robots.base import V1_TORQUE_MODE, ControlDefaults, Robot
 from drrac_gym.robots.panda.kinematics import ee_pose
 from drrac_gym.robots.panda.model import load_panda_model
 from drrac_gym.robots.panda.params import QLIM, QREADY
@@ -28,7 +28,7 @@ __all__ = ["DEFAULTS", "MAX_EE_OFFSET", "PandaRobot"]
 
 #: The PUMA's gains and timing, and v1's speed limit (well below Franka's 1.7 m/s).
 DEFAULTS = ControlDefaults(kp=64.0, kd=16.0, control_period=0.003, physics_timestep=0.001,
-                           ticks_per_step=15, max_speed=0.5)
+                           ticks_per_step=15, max_speed=0.5, torque_mode=V1_TORQUE_MODE)
 #: Largest ``ee_offset`` [m] (a tool up to half a metre long).
 MAX_EE_OFFSET = 0.5
 #: Sampled starts keep every joint this far (rad, 10°) inside its range, with σ_min of the task
