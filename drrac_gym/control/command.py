@@ -18,6 +18,7 @@ __all__ = [
     "lyapunov_function",
     "orientation_energy",
     "orientation_error",
+    "orientation_terms",
     "row_dot",
     "task_acceleration",
 ]
@@ -110,28 +111,38 @@ def orientation_error(
     Returns:
         (3,) e_o; zeros at θ = 0.
     """
+    return orientation_terms(quat_desired, quat_current, form)[0]
+
+
+def orientation_terms(
+    quat_desired: np.ndarray, quat_current: np.ndarray, form: str = "sin_half"
+) -> tuple[np.ndarray, np.ndarray]:
+    """:func:`orientation_error` e_o (..., 3) and the angle θ = 2·atan2(|v|, w) ∈ [0, π] (...,)
+    [rad] of the same q_e = [w; v] (one quaternion product for both)."""
     _check_form(form, "orientation_error")
     if np.ndim(quat_desired) == np.ndim(quat_current) == 2 and len(quat_desired) == 1:
         # A stack of one: its row as one quaternion pair (the same bits, with float products).
-        return orientation_error(quat_desired[0], quat_current[0], form)[None]
+        e, theta = orientation_terms(quat_desired[0], quat_current[0], form)
+        return e[None], theta[None]
     qe = quat_multiply(quat_desired, quat_conjugate(quat_current))
     norm = np.sqrt(row_dot(qe, qe))
     qe /= np.where(qe[..., 0] < 0.0, -norm, norm)[..., None]
     w = qe[..., 0]
     v = qe[..., 1:]
-    if form == "sin_half":
-        return v
-    if form == "sin":
-        return (2.0 * w)[..., None] * v
-    if form == "tan_half":
-        return v / np.maximum(w, np.finfo(float).tiny)[..., None]
     s = np.sqrt(row_dot(v, v))
     # math.atan2 per row: the scalar library function, the same bits for one row or many.
-    angle = np.array([math.atan2(y, x) for y, x in zip(np.ravel(s).tolist(), np.ravel(w).tolist())])
+    angle = np.array([math.atan2(y, x) for y, x in zip(np.ravel(s).tolist(), np.ravel(w).tolist())]
+                     ).reshape(np.shape(s))
+    if form == "sin_half":
+        return v, 2.0 * angle
+    if form == "sin":
+        return (2.0 * w)[..., None] * v, 2.0 * angle
+    if form == "tan_half":
+        return v / np.maximum(w, np.finfo(float).tiny)[..., None], 2.0 * angle
     small = s < _SMALL
     with np.errstate(divide="ignore", invalid="ignore"):
-        scale = np.where(small, 2.0 / w, 2.0 * angle.reshape(np.shape(s)) / s)
-    return scale[..., None] * v
+        scale = np.where(small, 2.0 / w, 2.0 * angle / s)
+    return scale[..., None] * v, 2.0 * angle
 
 
 def orientation_energy(theta: float, form: str = "sin_half") -> float:

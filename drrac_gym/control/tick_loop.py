@@ -124,7 +124,7 @@ class TickLoop:
         ts = ctl.task_space
         mdim, nd = ts.dim, ctl.driven.size
         running = np.ones(N, dtype=bool) if arms is None else np.array(arms, dtype=bool)
-        for i in np.flatnonzero(running).tolist():
+        for i in range(N) if arms is None else np.flatnonzero(running).tolist():
             mujoco.mj_getState(ctl.models[i], ctl.datas[i], self._saved[i], self._state_spec)
         time, x = np.zeros((N, T)), np.zeros((N, T, ts.state_dim))
         qpos, qvel, qacc = np.zeros((N, T, nq)), np.zeros((N, T, nv)), np.zeros((N, T, nv))

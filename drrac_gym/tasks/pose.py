@@ -2,14 +2,13 @@
 
 from __future__ import annotations
 
-import math
 from typing import Any
 
 import numpy as np
 
 from drrac_gym import validation as check
-from drrac_gym.control import PoseSpace, orientation_error
-from drrac_gym.control.command import row_dot
+from drrac_gym.control import PoseSpace
+from drrac_gym.control.command import orientation_terms, row_dot
 from drrac_gym.control.rotations import (
     quat_conjugate,
     quat_multiply,
@@ -105,8 +104,5 @@ class PoseTask(PositionTask):
         """Flange and goal quaternions and e_o (observation columns); ``ee_quat`` (N, 4) and the
         angle θ (N,) to the goal orientation (rad) for the infos. ``x``, ``goals``: (N, 7)."""
         goal_quat, quat = goals[:, 3:], x[:, 3:]
-        e_o = orientation_error(goal_quat, quat, self.space.form)
-        qe = quat_multiply(goal_quat, quat_conjugate(quat))[:, 1:]
-        s, c = np.sqrt(row_dot(qe, qe)), np.abs(row_dot(goal_quat, quat))
-        angle = np.array([2.0 * math.atan2(a, b) for a, b in zip(s.tolist(), c.tolist())])
+        e_o, angle = orientation_terms(goal_quat, quat, self.space.form)
         return [quat, goal_quat, e_o], {"ee_quat": quat.copy(), "orientation_error": angle}
