@@ -17,7 +17,8 @@ ROOT = Path(__file__).resolve().parents[2]
 def test_pyproject_lists_every_package_and_maps_agents():
     config = tomllib.loads((ROOT / "pyproject.toml").read_text())["tool"]["setuptools"]
     found = set(find_packages(str(ROOT), include=["drrac_gym*"]))
-    assert found | {"drrac_gym.agents", "drrac_gym.agents.hyperparams"} == set(config["packages"])
+    agents = {"drrac_gym.agents", "drrac_gym.agents.hyperparams", "drrac_gym.agents.pretrained"}
+    assert found | agents == set(config["packages"])
     assert config["package-dir"] == {"drrac_gym.agents": "agents"}
     data = config["package-data"]["drrac_gym.agents"]
     assert {"hyperparams/*.yml", "pretrained/*.zip", "pretrained/*.json"} <= set(data)
