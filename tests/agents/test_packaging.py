@@ -20,5 +20,6 @@ def test_pyproject_lists_every_package_and_maps_agents():
     agents = {"drrac_gym.agents", "drrac_gym.agents.hyperparams", "drrac_gym.agents.pretrained"}
     assert found | agents == set(config["packages"])
     assert config["package-dir"] == {"drrac_gym.agents": "agents"}
-    data = config["package-data"]["drrac_gym.agents"]
-    assert {"hyperparams/*.yml", "pretrained/*.zip", "pretrained/*.json"} <= set(data)
+    data = config["package-data"]
+    assert "hyperparams/*.yml" in data["drrac_gym.agents"]
+    assert {"*.zip", "*.json", "*.pkl"} <= set(data["drrac_gym.agents.pretrained"])
