@@ -125,13 +125,10 @@ static void apply_torque(const mjModel *m, mjData *d, const double *qdd, torque_
         double s = torque_scale(a, h, limit, nv);
         if (s < 0.0) {
             t->fallback = 1;
-            for (int j = 0; j < nv; j++) {
-                double v = a[j] + h[j];
-                d->ctrl[j] = v > limit[j] ? limit[j] : v < -limit[j] ? -limit[j] : v;
-            }
+            for (int j = 0; j < nv; j++) d->ctrl[j] = clamp(a[j] + h[j], limit[j]);
         } else {
             t->scale = s;
-            for (int j = 0; j < nv; j++) d->ctrl[j] = h[j] + s * a[j];
+            for (int j = 0; j < nv; j++) d->ctrl[j] = clamp(h[j] + s * a[j], limit[j]);
         }
     }
 }

@@ -21,6 +21,9 @@ static const char *const TORQUE_MODES[] = {TORQUE_TABLE(NAME_ROW)};
 #define QP_ROWS (LAW_MAXM + LAW_MAXN)
 #define QP_MIN_RHO 1e-8
 
+/* v clamped to [-limit, limit] (h + s a lands on a limit up to an ulp). */
+static double clamp(double v, double limit) { return v > limit ? limit : v < -limit ? -limit : v; }
+
 /* The largest s in [0, 1] with |h + s a| <= limit (n); -1 when h alone exceeds a limit. */
 static double torque_scale(const double *a, const double *h, const double *limit, int n) {
     double s = 1.0;
@@ -115,12 +118,15 @@ static int box_qp(const double *H, const double *g, const double *limit, int n, 
         }
         if (block >= 0) {
             double sign = target[block] - x[block] > 0.0 ? 1.0 : -1.0;
-            for (int r = 0; r < nf; r++) x[idx[r]] += alpha * (target[idx[r]] - x[idx[r]]);
+            for (int r = 0; r < nf; r++) {
+                int i = idx[r];
+                x[i] = clamp(x[i] + alpha * (target[i] - x[i]), limit[i]); /* ulps of the step */
+            }
             x[block] = sign * limit[block];
             active[block] = (int8_t)sign;
             continue;
         }
-        memcpy(x, target, (size_t)n * sizeof(double));
+        for (int r = 0; r < nf; r++) x[idx[r]] = clamp(target[idx[r]], limit[idx[r]]);
         int worst = -1;
         double low = -1e-12 * (1.0 + gmax);
         for (int c = 0; c < nw; c++) {

@@ -416,7 +416,8 @@ class BatchArmController:
             if not solved:
                 s, infeasible = scale_factor(a, h, limit)
                 fallback |= infeasible
-                d.ctrl[:] = np.clip(a + h, -limit, limit) if infeasible else h + s * a
+                # (h + s·a lands on a limit up to an ulp: clipped there)
+                d.ctrl[:] = np.clip(a + h if infeasible else h + s * a, -limit, limit)
         self.torque_scale[i], self.active_joints[i], self.fallback[i] = s, active, fallback
         return d.ctrl
 

@@ -80,7 +80,7 @@ def box_qp(H: np.ndarray, g: np.ndarray, lower: np.ndarray, upper: np.ndarray,
             reach = (bound - x[i]) / step[i]
             if reach < alpha:
                 alpha, block = reach, i
-        x = x + alpha * step if block >= 0 else target
+        x = np.clip(x + alpha * step if block >= 0 else target, lower, upper)  # ulps of the step
         if block >= 0:
             x[block] = upper[block] if step[block] > 0.0 else lower[block]
             W[block] = 1 if step[block] > 0.0 else -1

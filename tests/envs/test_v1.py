@@ -27,8 +27,9 @@ def test_applied_torque_is_within_the_motor_limits(env_id, controller):
         info = env.step(rng.uniform(-1.0, 1.0, env.action_space.shape))[4]
         ticks = info["ticks"]
         assert np.all(np.abs(ticks["torque"]) <= limit)
-        np.testing.assert_array_equal(np.abs(ticks["torque"][ticks["saturated"]]),
-                                      np.broadcast_to(limit, ticks["saturated"].shape)[ticks["saturated"]])
+        np.testing.assert_allclose(np.abs(ticks["torque"][ticks["saturated"]]),
+                                   np.broadcast_to(limit, ticks["saturated"].shape)[ticks["saturated"]],
+                                   rtol=1e-12)
         saturated += int(ticks["saturated"].sum())
         # MuJoCo applies the clamped control: the actuator force is within the limits too.
         assert np.all(np.abs(env.unwrapped.data.actuator_force) <= limit + 1e-12)
