@@ -158,6 +158,63 @@ def puma_wrist_figure(runs: dict[str, ScenarioRun], path: str, title: str) -> st
     return _save(fig, path)
 
 
+def panda_boundary_figure(runs: dict[str, ScenarioRun], path: str, title: str) -> str:
+    """A pose target beyond the Panda's reach: position error, |v_minᵀq̇| and σ_min of the task
+    Jacobian against time (log scales for the last two); dotted: first σ_min < 0.02, dashed:
+    first tick with a joint at its limit."""
+    fig = Figure(figsize=(8, 8))
+    axes = fig.subplots(3, 1, sharex=True)
+    for name, run in runs.items():
+        t = run.trace["time"]
+        style = {"color": COLORS[name], "label": LABELS[name], "lw": 1.0}
+        axes[0].plot(t, run.error, **style)
+        axes[1].semilogy(t, np.maximum(run.trace["degenerate_speed"], 1e-9), **style)
+        axes[2].semilogy(t, np.maximum(run.trace["sigma_min"], 1e-9), **style)
+        for mask, ls in ((run.trace["sigma_min"] < SINGULAR_BAND, ":"),
+                         (run.trace["joint_limit"].any(axis=1), "--")):
+            when = run.first_time(mask)
+            if when is not None:
+                for ax in axes:
+                    ax.axvline(when, color=COLORS[name], ls=ls, lw=0.8)
+    axes[0].set_ylabel("position error ‖x − x_d‖ (m)")
+    axes[1].set_ylabel("|v_minᵀ q̇| (rad/s)")
+    axes[2].set_ylabel("σ_min of the task Jacobian")
+    axes[2].axhline(SINGULAR_BAND, color="0.5", lw=0.8)
+    axes[2].set_xlabel("time (s)  — dotted: first σ_min < 0.02; dashed: first joint at a limit")
+    axes[0].legend()
+    for ax in axes:
+        ax.grid(alpha=0.3, which="both")
+    fig.suptitle(title, fontsize=10)
+    return _save(fig, path)
+
+
+def panda_drift_figure(runs: dict[str, ScenarioRun], path: str, title: str) -> str:
+    """Null-space drift (``runs``: label -> run; colour by law, dashed where the label is not the
+    law's name, i.e. with the posture task): ‖q̇_N‖ (log), its integral ∫‖q̇_N‖ dt (the
+    ``self_motion`` while σ_min stays out of the singular band) and ‖q − q(0)‖ against time, all
+    on log scales."""
+    fig = Figure(figsize=(8, 8))
+    axes = fig.subplots(3, 1, sharex=True)
+    for label, run in runs.items():
+        t, speed = run.trace["time"], run.nullspace_speed
+        style = {"color": COLORS[run.controller], "lw": 1.2,
+                 "ls": "-" if label == run.controller else "--",
+                 "label": LABELS[run.controller] + label[len(run.controller):]}
+        axes[0].semilogy(t, np.maximum(speed, 1e-9), **style)
+        axes[1].semilogy(t, np.cumsum(speed) * run.control_period, **style)
+        axes[2].semilogy(t[1:], np.maximum(np.linalg.norm(
+            run.trace["qpos"][1:] - run.trace["qpos"][0], axis=1), 1e-9), **style)
+    axes[0].set_ylabel("null-space joint speed\n‖q̇_N‖ (rad/s)")
+    axes[1].set_ylabel("self-motion ∫‖q̇_N‖ dt (rad)")
+    axes[2].set_ylabel("‖q − q(0)‖ (rad)")
+    axes[2].set_xlabel("time (s)")
+    axes[0].legend(fontsize=8)
+    for ax in axes:
+        ax.grid(alpha=0.3, which="both")
+    fig.suptitle(title, fontsize=10)
+    return _save(fig, path)
+
+
 def _save(fig: Figure, path: str) -> str:
     os.makedirs(os.path.dirname(path) or ".", exist_ok=True)
     fig.tight_layout()

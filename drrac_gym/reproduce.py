@@ -28,8 +28,13 @@ from drrac_gym.control import SINGULAR_BAND
 from drrac_gym.control.torque import TORQUE_MODES
 from drrac_gym.metrics import episode_metrics
 from drrac_gym.robots.base import V1_TORQUE_MODE
+from drrac_gym.robots.panda import PandaRobot
+from drrac_gym.robots.panda.params import QLIM as PANDA_QLIM
+from drrac_gym.robots.panda.params import QREADY
 from drrac_gym.robots.puma560 import QLIM, Puma560WristWorkspace
 from drrac_gym.scenarios import (
+    PANDA_NULLSPACE_DRIFT,
+    PANDA_POSE_BOUNDARY,
     PUMA_EXP1,
     PUMA_EXP1_RIGHT_ARM,
     PUMA_EXP2,
@@ -226,15 +231,22 @@ def beyond_paper(runs: Runs, out_dir: str) -> GroupResult:
 _WORKSPACE = Puma560WristWorkspace()
 
 
-def puma_metrics(run: ScenarioRun, ticks: slice | None = None) -> dict[str, Any]:
-    """:func:`~drrac_gym.metrics.episode_metrics` of a PUMA run (goal: the target's position;
-    the pose target's orientation too; joint limits counted), over the ticks ``ticks`` of the
-    trace if given, else the whole run."""
+def run_metrics(run: ScenarioRun, workspace: Any, joint_range: np.ndarray,
+                ticks: slice | None = None) -> dict[str, Any]:
+    """:func:`~drrac_gym.metrics.episode_metrics` of a 3-D arm's run (goal: the target's
+    position, its distance to ``workspace``; the pose target's orientation too; the limits of
+    ``joint_range`` counted), over the ticks ``ticks`` of the trace if given, else the whole run."""
     goal = np.asarray(run.scenario.target[:3])
     quat = np.asarray(run.scenario.target[3:]) if len(run.scenario.target) == 7 else None
     trace = run.trace if ticks is None else {k: v[ticks] for k, v in run.trace.items()}
-    return episode_metrics(trace, goal, _WORKSPACE.distance(goal),
-                           control_period=run.control_period, joint_range=QLIM, goal_quat=quat)
+    return episode_metrics(trace, goal, workspace.distance(goal),
+                           control_period=run.control_period, joint_range=joint_range,
+                           goal_quat=quat)
+
+
+def puma_metrics(run: ScenarioRun, ticks: slice | None = None) -> dict[str, Any]:
+    """:func:`run_metrics` of a PUMA run (its wrist-centre workspace and joint ranges)."""
+    return run_metrics(run, _WORKSPACE, QLIM, ticks)
 
 
 def puma_position_summary(run: ScenarioRun) -> dict[str, float | None]:
@@ -519,6 +531,143 @@ def puma_exp3(runs: Runs, out_dir: str) -> GroupResult:
     return result
 
 
+# ------------------------------------------------------- Franka Emika Panda (beyond the paper)
+#: The posture task of the drift runs (eq. P, docs/panda.md): K_n [1/s²], D_n [1/s] and q_rest.
+#: Under DARAC the null-space motion is then a PD, critically damped (D_n ≈ 2 √K_n); under
+#: DRRAC a first-order approach to q_rest at about K_n Δt ≈ 0.9 per second.
+PANDA_POSTURE = {"nullspace_kp": 300.0, "nullspace_kd": 35.0, "q_rest": tuple(QREADY)}
+#: Time after which both laws have reached the pose boundary (first σ_min < 0.02 at ≈ 1.0 s).
+PANDA_SETTLED_AFTER = 2.0
+#: The group's runs: each law on the pose boundary, and on the drift without (label: the law)
+#: and with the posture task (label: "<law> + posture").
+PANDA_SPECS = (_compared(PANDA_POSE_BOUNDARY) + _compared(PANDA_NULLSPACE_DRIFT)
+               + tuple(RunSpec(PANDA_NULLSPACE_DRIFT, law, PANDA_POSTURE, f"{law} + posture")
+                       for law in COMPARED))
+
+
+def panda_metrics(run: ScenarioRun) -> dict[str, Any]:
+    """:func:`run_metrics` of a Panda run (its sampled reachable set and joint ranges)."""
+    return run_metrics(run, PandaRobot().workspace, PANDA_QLIM)
+
+
+def _limit_margin(q: np.ndarray) -> float:
+    """Smallest distance (rad) from the joint angles q (7,) to a Panda joint limit."""
+    return float(np.min(np.minimum(q - PANDA_QLIM[:, 0], PANDA_QLIM[:, 1] - q)))
+
+
+def panda_boundary_summary(run: ScenarioRun) -> dict[str, float | None]:
+    """The pose-boundary run in numbers: first σ_min < 0.02; oscillations of the position error
+    (``fluctuation_count``); RMS |v_minᵀq̇| and range of the position error after
+    :data:`PANDA_SETTLED_AFTER`; final position and orientation errors; σ_min of the 6 × 7
+    Jacobian and the smallest margin to a joint limit at the end; joint-limit entries;
+    ``self_motion``."""
+    m = panda_metrics(run)
+    return {
+        "first_singular_contact_s": run.first_time(run.trace["sigma_min"] < SINGULAR_BAND),
+        "fluctuations": m["fluctuation_count"],
+        "degenerate_speed_rms_after_2s": _late_rms(run, "degenerate_speed", PANDA_SETTLED_AFTER),
+        "error_range_after_2s_m": float(np.ptp(run.error[_late(run, PANDA_SETTLED_AFTER)])),
+        "final_error_m": m["final_distance"],
+        "final_orientation_error_rad": m["final_orientation_error"],
+        "final_sigma_min": float(run.trace["sigma_min"][-1]),
+        "final_limit_margin_rad": _limit_margin(run.trace["qpos"][-1]),
+        "joint_limit_hits": m["joint_limit_hits"],
+        "self_motion_rad": m["self_motion"],
+    }
+
+
+def panda_drift_summary(run: ScenarioRun) -> dict[str, float]:
+    """A drift run in numbers: ``self_motion``; ‖q̇_N‖ after one and after two control periods
+    over ‖q̇_N‖ at the start (eq. 27), and at the end; ‖q − q_rest‖ at the end (q_rest =
+    ``QREADY``, the start); the largest position error over the run; joint-limit entries."""
+    m, speed = panda_metrics(run), run.nullspace_speed
+    return {
+        "self_motion_rad": m["self_motion"],
+        "nullspace_speed_ratio_after_1_tick": float(speed[1] / speed[0]),
+        "nullspace_speed_ratio_after_2_ticks": float(speed[2] / speed[0]),
+        "final_nullspace_speed": float(speed[-1]),
+        "final_posture_error_rad": float(np.linalg.norm(run.trace["qpos"][-1] - QREADY)),
+        "max_error_m": float(np.max(run.error)),
+        "joint_limit_hits": m["joint_limit_hits"],
+    }
+
+
+def panda_checks(boundary: dict[str, ScenarioRun], drift: dict[str, ScenarioRun]) -> list[Claim]:
+    """The Panda group's criteria (issue 31), from the boundary runs (law -> run) and the drift
+    runs (label of :data:`PANDA_SPECS` -> run), as :class:`Claim` s. They are not the paper's
+    claims: :func:`panda` prints them as a table and they do not decide the exit code."""
+    b = {c: panda_boundary_summary(r) for c, r in boundary.items()}
+    d = {label: panda_drift_summary(r) for label, r in drift.items()}
+    pick = lambda s, key, suffix="": {c: s[c + suffix][key] for c in COMPARED}
+    posture = " + posture"
+    name_b, name_d = PANDA_POSE_BOUNDARY.name, PANDA_NULLSPACE_DRIFT.name
+    return [
+        _claim(name_b, "DARAC fluctuates at the pose boundary; DRRAC does not",
+               "oscillations of the position error (≥ 0.2 mm)", pick(b, "fluctuations"),
+               "DARAC ≥ 3, DRRAC = 0", lambda a, c: a >= 3 and c == 0),
+        _claim(name_b, "DARAC leaves v_minᵀq̇ undamped; DRRAC damps it to zero",
+               "RMS |v_minᵀq̇| after 2 s (rad/s)", pick(b, "degenerate_speed_rms_after_2s"),
+               "DARAC > 1, DRRAC < 0.01", lambda a, c: a > 1.0 and c < 0.01),
+        _claim(name_b, "DRRAC comes to rest stretched at a singular configuration",
+               "σ_min of the 6 × 7 Jacobian at the end", pick(b, "final_sigma_min"),
+               "DRRAC < 1e-3", lambda a, c: c < 1e-3),
+        _claim(name_b, "... not against a joint limit", "smallest joint-limit margin at the "
+               "end (rad)", pick(b, "final_limit_margin_rad"), "DRRAC > 0.1",
+               lambda a, c: c > 0.1),
+        _claim(name_d, "posture off: DARAC keeps the null-space velocity; DRRAC removes it "
+               "(issue 31's acceptance)", "self_motion over 1.5 s (rad)",
+               pick(d, "self_motion_rad"), "DARAC > 0.3, DRRAC < 0.02",
+               lambda a, c: a > 0.3 and c < 0.02),
+        _claim(name_d, "posture off: DRRAC removes it in two ticks (eq. 27: one; the "
+               "first meets joint 3's 87 N m limit)",
+               "‖q̇_N‖ after two 3 ms ticks / before",
+               pick(d, "nullspace_speed_ratio_after_2_ticks"), "DARAC > 0.99, DRRAC < 1e-6",
+               lambda a, c: a > 0.99 and c < 1e-6),
+        _claim(name_d, "posture on: both laws hold q_rest", "‖q − q_rest‖ at 1.5 s (rad)",
+               pick(d, "final_posture_error_rad", posture), "< 0.01 for both",
+               lambda a, c: max(a, c) < 0.01),
+        _claim(name_d, "posture on: DARAC's drift is damped", "self_motion over 1.5 s (rad)",
+               pick(d, "self_motion_rad", posture), "DARAC < 0.1, DRRAC < 0.02",
+               lambda a, c: a < 0.1 and c < 0.02),
+        _claim(name_d, "the flange holds its position throughout (all four runs)",
+               "largest position error (m), worst of posture off / on",
+               {c: max(d[c]["max_error_m"], d[c + posture]["max_error_m"]) for c in COMPARED},
+               "< 1e-4 for both", lambda a, c: max(a, c) < 1e-4),
+    ]
+
+
+def panda(runs: Runs, out_dir: str) -> GroupResult:
+    """The Franka Emika Panda, beyond the paper (docs/panda.md): DARAC's fluctuation against
+    DRRAC's rest at a pose-workspace boundary (``panda_pose_boundary.png``) and null-space drift
+    with and without the posture task (``panda_nullspace_drift.png``); summary tables and
+    :func:`panda_checks` as a table (they do not decide the exit code)."""
+    boundary = _laws(runs, PANDA_POSE_BOUNDARY)
+    drift = {spec.key[1]: runs[spec.key] for spec in PANDA_SPECS
+             if spec.scenario is PANDA_NULLSPACE_DRIFT}
+    b = {c: panda_boundary_summary(r) for c, r in boundary.items()}
+    d = {label: panda_drift_summary(r) for label, r in drift.items()}
+    checks = [(c.scenario, c.claim, c.quantity, c.darac, c.drrac, c.criterion,
+               "holds" if c.passed else "does not hold") for c in panda_checks(boundary, drift)]
+    return GroupResult(
+        tables=[_table(PANDA_POSE_BOUNDARY.description, [(c, *v.values()) for c, v in b.items()],
+                       ("controller", *b["darac"].keys())),
+                _table(PANDA_NULLSPACE_DRIFT.description + "; posture task: K_n "
+                       f"{PANDA_POSTURE['nullspace_kp']:g} 1/s², D_n "
+                       f"{PANDA_POSTURE['nullspace_kd']:g} 1/s, q_rest = the ready pose",
+                       [(label, *v.values()) for label, v in d.items()],
+                       ("run", *d["darac"].keys())),
+                _table("the Panda's criteria (beyond the paper)", checks,
+                       ("scenario", "claim", "quantity", "DARAC", "DRRAC", "criterion",
+                        "Panda"))],
+        figures=[figures.panda_boundary_figure(
+                     boundary, os.path.join(out_dir, f"{PANDA_POSE_BOUNDARY.name}.png"),
+                     PANDA_POSE_BOUNDARY.description),
+                 figures.panda_drift_figure(
+                     drift, os.path.join(out_dir, f"{PANDA_NULLSPACE_DRIFT.name}.png"),
+                     PANDA_NULLSPACE_DRIFT.description)],
+    )
+
+
 #: The scenario groups of ``drrac-gym reproduce`` in run order; ``--only`` picks among them.
 SCENARIO_GROUPS: dict[str, Group] = {
     g.name: g for g in (
@@ -532,6 +681,7 @@ SCENARIO_GROUPS: dict[str, Group] = {
               puma_exp3),
         Group("torque_limits", sum(map(_compared, (*TORQUE_STUDY.values(),
                                                     *SPEED_STUDY.values())), ()), torque_limits),
+        Group("panda", PANDA_SPECS, panda),
     )
 }
 GROUPS = tuple(SCENARIO_GROUPS)

@@ -17,6 +17,8 @@ import numpy as np
 from drrac_gym.control import ArmController, TickLoop
 from drrac_gym.control.rotations import mat_to_quat
 from drrac_gym.metrics import concatenate_ticks, episode_metrics
+from drrac_gym.robots.panda.kinematics import ee_pose, jacobian
+from drrac_gym.robots.panda.params import QREADY
 from drrac_gym.robots.puma560 import QR, Puma560WristWorkspace, base_to_paper, fk, paper_to_base
 
 
@@ -60,6 +62,16 @@ class ScenarioRun:
         """Task-position error ‖x − target‖ per tick (m)."""
         p = self.trace["ee"].shape[1]
         return np.linalg.norm(self.trace["ee"] - np.asarray(self.scenario.target[:p]), axis=1)
+
+    @property
+    def nullspace_speed(self) -> np.ndarray:
+        """‖q̇_N‖ per tick (rad/s): the driven joints' velocity (the first n_d columns of
+        ``qvel``, n_d the width of ``v_min``) less its components along the task's m right
+        singular directions, sqrt(max(0, ‖q̇_d‖² − Σ_{i<m} (v_iᵀq̇)²)); 0 up to rounding on a
+        non-redundant arm."""
+        qd = self.trace["qvel"][:, : self.trace["v_min"].shape[1]]
+        rows = np.sum(self.trace["singular_speed"] ** 2, axis=1)
+        return np.sqrt(np.maximum(0.0, np.sum(qd**2, axis=1) - rows))
 
     def first_time(self, mask: np.ndarray) -> float | None:
         """Time (s) of the first tick where the boolean ``mask`` (T,) holds; None if never."""
@@ -230,6 +242,51 @@ PUMA_ONE_SAMPLE: Scenario = _PUMA["PUMA_ONE_SAMPLE"]
 PUMA_SCENARIOS: tuple[Scenario, ...] = (
     PUMA_EXP1, PUMA_EXP1_RIGHT_ARM, PUMA_EXP2, PUMA_EXP3, PUMA_EXP3_THETA, PUMA_ONE_SAMPLE
 )
+
+
+# ------------------------------------------------------------- Franka Emika Panda (beyond the paper)
+def _panda_scenarios() -> dict[str, Scenario]:
+    position, rotation = ee_pose(QREADY)
+    down = tuple(mat_to_quat(rotation))
+    position_jacobian = jacobian(QREADY)[:3]
+    projector = np.eye(7) - np.linalg.pinv(position_jacobian) @ position_jacobian
+    swivel = projector[:, 2] / np.linalg.norm(projector[:, 2])
+    return {
+        "PANDA_POSE_BOUNDARY": Scenario(
+            name="panda_pose_boundary",
+            env_id="drrac_gym/PandaPose-v1",
+            reset_options={"q0": tuple(QREADY)},
+            target=(1.0, 0.0, 0.4) + down,
+            duration=5.0,
+            description="Panda pose: ready pose → flange at (1, 0, 0.4) m pointing down, 0.14 m "
+            "beyond the reach",
+        ),
+        "PANDA_NULLSPACE_DRIFT": Scenario(
+            name="panda_nullspace_drift",
+            env_id="drrac_gym/PandaPosition-v1",
+            reset_options={"q0": tuple(QREADY), "qd0": tuple(swivel)},
+            target=tuple(position),
+            duration=1.5,
+            env_kwargs={"ticks_per_step": 10},
+            description="Panda position: at the ready pose with 1 rad/s of null-space joint "
+            "velocity, holding the flange's position",
+        ),
+    }
+
+
+_PANDA = _panda_scenarios()
+#: Beyond the paper, on ``PandaPose-v1`` (v1 physics at the env's defaults): from Franka's ready
+#: pose ``QREADY`` to a pose target whose position (1, 0, 0.4) m lies 0.14 m outside the
+#: reachable set, with the ready pose's orientation (flange z axis pointing down). The pose
+#: workspace's boundary there is a singularity, not a joint limit: DRRAC comes to rest with the
+#: elbow stretched (q4 ≈ −0.47 rad, where shoulder, elbow and wrist line up past the 0.0825 m
+#: offsets; σ_min of the 6 × 7 Jacobian ≈ 0), every joint > 0.3 rad inside its range.
+PANDA_POSE_BOUNDARY: Scenario = _PANDA["PANDA_POSE_BOUNDARY"]
+#: Beyond the paper, on ``PandaPosition-v1``: at ``QREADY`` with the unit null-space joint
+#: velocity ``qd0`` = N e₃ / ‖N e₃‖ (N = I − J⁺J of the 3 × 7 position Jacobian there, e₃ a
+#: unit rate of joint 3 alone: joints 1, 3 and 5 turn at −0.73, 0.63 and −0.26 rad/s), the
+#: flange's position as target, for 1.5 s (10 ticks per step, so 50 steps of 30 ms).
+PANDA_NULLSPACE_DRIFT: Scenario = _PANDA["PANDA_NULLSPACE_DRIFT"]
 
 
 def puma_experiment_summary() -> list[str]:
