@@ -26,7 +26,7 @@ TESTS = Path(__file__).resolve().parent
 LAB = frozenset({
     "agents", "benchmarks", "sweep", "test_cli.py", "test_cli_errors.py", "test_docs.py",
     "test_evaluation.py", "test_figures.py", "test_notebooks.py", "test_puma560_experiments.py",
-    "test_reproduce.py", "test_video.py", "vector/test_sb3.py",
+    "test_reproduce.py", "test_reproduce_panda.py", "test_video.py", "vector/test_sb3.py",
 })
 
 
