@@ -592,12 +592,19 @@ def panda_drift_summary(run: ScenarioRun) -> dict[str, float]:
     }
 
 
-def panda_checks(boundary: dict[str, ScenarioRun], drift: dict[str, ScenarioRun]) -> list[Claim]:
-    """The Panda group's criteria (issue 31), from the boundary runs (law -> run) and the drift
-    runs (label of :data:`PANDA_SPECS` -> run), as :class:`Claim` s. They are not the paper's
-    claims: :func:`panda` prints them as a table and they do not decide the exit code."""
-    b = {c: panda_boundary_summary(r) for c, r in boundary.items()}
-    d = {label: panda_drift_summary(r) for label, r in drift.items()}
+def panda_summaries(runs: Runs) -> tuple[dict[str, dict], dict[str, dict]]:
+    """:func:`panda_boundary_summary` of each law's boundary run (law -> summary) and
+    :func:`panda_drift_summary` of each drift run (label of :data:`PANDA_SPECS` -> summary)."""
+    boundary = {c: panda_boundary_summary(r) for c, r in _laws(runs, PANDA_POSE_BOUNDARY).items()}
+    drift = {spec.key[1]: panda_drift_summary(runs[spec.key]) for spec in PANDA_SPECS
+             if spec.scenario is PANDA_NULLSPACE_DRIFT}
+    return boundary, drift
+
+
+def panda_checks(b: dict[str, dict], d: dict[str, dict]) -> list[Claim]:
+    """The Panda group's criteria (issue 31) from :func:`panda_summaries` (``b``: boundary,
+    ``d``: drift), as :class:`Claim` s. They are not the paper's claims: :func:`panda` prints
+    them as a table and they do not decide the exit code."""
     pick = lambda s, key, suffix="": {c: s[c + suffix][key] for c in COMPARED}
     posture = " + posture"
     name_b, name_d = PANDA_POSE_BOUNDARY.name, PANDA_NULLSPACE_DRIFT.name
@@ -644,10 +651,9 @@ def panda(runs: Runs, out_dir: str) -> GroupResult:
     boundary = _laws(runs, PANDA_POSE_BOUNDARY)
     drift = {spec.key[1]: runs[spec.key] for spec in PANDA_SPECS
              if spec.scenario is PANDA_NULLSPACE_DRIFT}
-    b = {c: panda_boundary_summary(r) for c, r in boundary.items()}
-    d = {label: panda_drift_summary(r) for label, r in drift.items()}
+    b, d = panda_summaries(runs)
     checks = [(c.scenario, c.claim, c.quantity, c.darac, c.drrac, c.criterion,
-               "holds" if c.passed else "does not hold") for c in panda_checks(boundary, drift)]
+               "holds" if c.passed else "does not hold") for c in panda_checks(b, d)]
     return GroupResult(
         tables=[_table(PANDA_POSE_BOUNDARY.description, [(c, *v.values()) for c, v in b.items()],
                        ("controller", *b["darac"].keys())),

@@ -9,13 +9,7 @@ import pytest
 
 from drrac_gym import reproduce
 from drrac_gym.cli import main
-from drrac_gym.reproduce import (
-    PANDA_SPECS,
-    panda_boundary_summary,
-    panda_checks,
-    panda_drift_summary,
-    simulate,
-)
+from drrac_gym.reproduce import PANDA_SPECS, panda_checks, panda_summaries, simulate
 from drrac_gym.robots.panda.kinematics import jacobian
 from drrac_gym.scenarios import PANDA_NULLSPACE_DRIFT, PANDA_POSE_BOUNDARY
 
@@ -28,27 +22,20 @@ def runs():
     return {spec.key: simulate(spec, quick=True) for spec in PANDA_SPECS}
 
 
-def _split(runs):
-    boundary = {law: runs[PANDA_POSE_BOUNDARY.name, law] for law in ("darac", "drrac")}
-    drift = {label: run for (name, label), run in runs.items()
-             if name == PANDA_NULLSPACE_DRIFT.name}
-    return boundary, drift
-
-
 def test_the_issue_criteria_hold(runs):
     """Issue 31's acceptance (posture off): DRRAC's self_motion < 0.02 rad, DARAC's > 0.3 rad;
     and the group's other criteria."""
-    boundary, drift = _split(runs)
-    assert panda_drift_summary(drift["drrac"])["self_motion_rad"] < 0.02
-    assert panda_drift_summary(drift["darac"])["self_motion_rad"] > 0.3
+    boundary, drift = panda_summaries(runs)
+    assert drift["drrac"]["self_motion_rad"] < 0.02
+    assert drift["darac"]["self_motion_rad"] > 0.3
     failed = [c for c in panda_checks(boundary, drift) if not c.passed]
     assert not failed, failed
 
 
 def test_drrac_ends_stretched_at_a_singular_configuration_off_the_joint_limits(runs):
-    """The boundary is the elbow singularity (σ_min of the 6 × 7 Jacobian → 0), not a joint
-    limit, and DRRAC's end position error is the distance past the reach it was told to go."""
-    s = panda_boundary_summary(runs[PANDA_POSE_BOUNDARY.name, "drrac"])
+    """The boundary is the elbow singularity (σ_min of the 6 × 7 Jacobian → 0, in the trace and
+    from the modified-DH Jacobian of the final configuration), not a joint limit."""
+    s = panda_summaries(runs)[0]["drrac"]
     assert s["final_sigma_min"] < 1e-3 and s["final_limit_margin_rad"] > 0.1
     assert s["joint_limit_hits"] == 0
     q = runs[PANDA_POSE_BOUNDARY.name, "drrac"].trace["qpos"][-1]
@@ -70,8 +57,7 @@ def test_the_criteria_fail_when_one_law_is_filed_under_both(runs, filed):
     """Each law's run in the other's place: the comparative criteria must not hold."""
     swapped = {(name, label): runs[name, label.replace("darac", filed).replace("drrac", filed)]
                for name, label in runs}
-    boundary, drift = _split(swapped)
-    failed = {c.claim for c in panda_checks(boundary, drift) if not c.passed}
+    failed = {c.claim for c in panda_checks(*panda_summaries(swapped)) if not c.passed}
     assert "DARAC fluctuates at the pose boundary; DRRAC does not" in failed
     assert any(claim.startswith("posture off: DARAC keeps") for claim in failed)
 
