@@ -1,4 +1,6 @@
-"""The drrac-gym command: what it imports for the commands that do not train."""
+"""The drrac-gym command: what it imports for the commands that do not train (the training code's
+own module is imported with the parser, as DESIGN's one-way imports want; it imports the 'train'
+extra, Stable-Baselines3 and torch, only when it runs)."""
 
 import json
 import os
@@ -7,7 +9,7 @@ import sys
 
 import pytest
 
-TRAINING_MODULES = ("drrac_gym.agents.train", "stable_baselines3", "torch")
+TRAINING_MODULES = ("stable_baselines3", "torch")
 
 CHECK = """
 import json, sys

@@ -6,7 +6,7 @@ import json
 import numpy as np
 import pytest
 
-from drrac_gym import video
+from drrac_gym import reproduce as reproduce_module
 from drrac_gym.cli import main
 from drrac_gym.reproduce import (
     COMPARED,
@@ -114,7 +114,8 @@ def test_video_records_each_compared_scenario_of_the_selected_groups(tmp_path, m
     """The recording itself is tested in tests/test_video.py; here, which scenarios and how long."""
     pytest.importorskip("imageio_ffmpeg", reason="needs the 'video' extra")
     recorded = []
-    monkeypatch.setattr(video, "record_scenario", lambda scenario, path, controllers, duration:
+    monkeypatch.setattr(reproduce_module, "record_scenario",
+                        lambda scenario, path, controllers, duration:
                         recorded.append((scenario.name, path, controllers, duration)))
     args = ["reproduce", "--quick", "--only", "two_link", "puma_exp3", "--video"]
     assert main([*args, "--out", str(tmp_path)]) == 0
