@@ -97,6 +97,21 @@ schedule of eq. (28) is at its maximum ρ_max.
 ``final_orientation_error`` (rad)
     Always present; the rotation angle in [0, π] between the final orientation (``final_ee_quat``
     if given, else the last ``ee_quat``) and ``goal_quat``; None when ``goal_quat`` is not given.
+``success`` (bool), ``success_time`` (s)
+    Settled success (the v1 envs' ``info["is_success"]``). Tick k is *at rest near* the optimal
+    point o (``optimal_point``, default ``goal``: the goal if reachable, else its nearest reachable
+    point) when ‖ee_k − o‖ < ``success_tolerance`` [:data:`SUCCESS_TOLERANCE`, 5e-3 m], the joint
+    speed ‖q̇_k‖ (all joints) < ``settle_speed`` [:data:`SETTLE_SPEED`, 0.1 rad/s] and, with
+    ``goal_quat`` and ``ee_quat``, the angle between ``ee_quat``\ _k and ``goal_quat`` < ``orientation_tolerance``
+    [:data:`ORIENTATION_TOLERANCE`, 0.05 rad]. The arm is *settled* at tick k when the W =
+    ⌈``settle_time`` / Δt⌉ ticks k − W + 1 … k [``settle_time`` :data:`SETTLE_TIME`, 0.1 s]
+    are all at rest near o (:func:`settled_ticks`). ``success``: settled at the last tick and no
+    numerical failure; ``success_time``: ``time`` of the first settled tick, None (NaN in the
+    tables) if never. A fluctuating arm is never settled: it moves.
+``cost`` (rad)
+    The episode's sum of the v1 envs' ``info["cost"]``, each step's degenerate joint travel: the
+    same sum as ``degenerate_joint_travel``, taken per step (the constrained-RL cost signal of
+    Safety-Gymnasium's convention).
 
 Degenerate traces
 -----------------
@@ -133,8 +148,12 @@ __all__ = [
     "concatenate_ticks",
     "count_reversals",
     "episode_metrics",
+    "joint_speed",
     "quaternion_angle",
+    "rest_near",
     "reversal_indices",
+    "settle_window",
+    "settled_ticks",
 ]
 
 REQUIRED_KEYS: tuple[str, ...] = (
@@ -163,10 +182,21 @@ METRIC_NAMES: tuple[str, ...] = (
     "joint_limit_hits",
     "numerical_failure",
     "final_orientation_error",
+    "success",
+    "success_time",
+    "cost",
 )
 
 #: m: the band on |d − d_opt| of ``settling_time``; also the envs' ``info["is_success"]`` tolerance.
 SETTLE_TOLERANCE = 2e-3
+#: m: ``success``'s (and the v1 envs' ``success_tolerance``) band about the optimal point.
+SUCCESS_TOLERANCE = 5e-3
+#: rad/s: ``success``'s bound on the joint speed ‖q̇‖ (the v1 envs' ``settle_speed``).
+SETTLE_SPEED = 0.1
+#: s: how long ``success``'s condition must hold (the v1 envs' ``settle_time``).
+SETTLE_TIME = 0.1
+#: rad: ``success``'s bound on the orientation error with a goal orientation (pose envs).
+ORIENTATION_TOLERANCE = 0.05
 JOINT_LIMIT_TOLERANCE = 1e-6  # rad: "at the limit" band used by joint_limit_hits
 
 
@@ -272,6 +302,38 @@ def count_reversals(signal: np.ndarray, delta: float) -> tuple[int, float]:
     if idx.size < 2:
         return int(idx.size), 0.0
     return int(idx.size), float(np.max(np.abs(np.diff(x[idx]))))
+
+
+def joint_speed(qvel: np.ndarray) -> np.ndarray:
+    """‖q̇‖ (rad/s) over the last axis of ``qvel`` (..., n)."""
+    return np.sqrt(np.sum(qvel * qvel, axis=-1))
+
+
+def settle_window(settle_time: float, control_period: float) -> int:
+    """W = ⌈``settle_time`` / Δt⌉ (at least 1): the ticks ``success``'s condition must hold."""
+    return max(1, math.ceil(settle_time / control_period - 1e-9))
+
+
+def rest_near(ee: np.ndarray, speed: np.ndarray, point: np.ndarray, tolerance: float,
+              settle_speed: float, angle: np.ndarray | None = None,
+              orientation_tolerance: float = ORIENTATION_TOLERANCE) -> np.ndarray:
+    """Per tick, at rest near ``point``: ‖ee − point‖ < ``tolerance`` (m), ``speed`` (joint speed,
+    rad/s) < ``settle_speed`` and, with ``angle`` (orientation error, rad), angle <
+    ``orientation_tolerance``. Shapes: ``ee`` (..., T, p), ``point`` (..., p), ``speed`` and
+    ``angle`` (..., T); returns (..., T) bool."""
+    offset = ee - point[..., None, :]
+    ok = (np.sqrt(np.sum(offset * offset, axis=-1)) < tolerance) & (speed < settle_speed)
+    if angle is not None:
+        ok &= angle < orientation_tolerance
+    return ok
+
+
+def settled_ticks(ok: np.ndarray, window: int) -> np.ndarray:
+    """Per tick k of ``ok`` (T,) bool (:func:`rest_near`): ticks k − window + 1 … k all ok."""
+    bad = np.concatenate([[0], np.cumsum(~ok)])
+    k = np.arange(ok.size)
+    start = k - window + 1
+    return (start >= 0) & (bad[k + 1] == bad[np.maximum(start, 0)])
 
 
 def _check_scalar(name: str, value: Any, *, positive: bool = False) -> float:
@@ -523,10 +585,28 @@ def _joint_metrics(arrays: Mapping[str, np.ndarray], joint_range: np.ndarray | N
     return out
 
 
+def _success_metrics(arrays: Mapping[str, np.ndarray], point: np.ndarray,
+                     goal_quat: np.ndarray | None, tolerances: tuple[float, float, float],
+                     window: int, failed: bool) -> dict[str, float | bool]:
+    """``success`` and ``success_time`` (s) of the trace: settled (:func:`settled_ticks`) at
+    the last tick, and the first settled tick; ``tolerances`` = (m, rad/s, rad)."""
+    tolerance, speed, orientation = tolerances
+    angle = (None if goal_quat is None or "ee_quat" not in arrays
+             else quaternion_angle(arrays["ee_quat"], goal_quat))
+    ok = rest_near(arrays["ee"], joint_speed(arrays["qvel"]), point, tolerance, speed, angle,
+                   orientation)
+    settled = settled_ticks(ok, window)
+    out: dict[str, float | bool] = {"success": bool(settled[-1]) and not failed}
+    if settled.any():
+        out["success_time"] = float(arrays["time"][int(np.argmax(settled))])
+    return out
+
+
 #: The value of each sum and count when nothing adds to it (an empty trace, no band, no limits).
 _ZERO: dict[str, float | int] = {
     "fluctuation_count": 0, "fluctuation_amplitude": 0.0, "degenerate_speed_rms": 0.0,
-    "degenerate_joint_travel": 0.0, "self_motion": 0.0, "joint_limit_hits": 0,
+    "degenerate_joint_travel": 0.0, "self_motion": 0.0, "joint_limit_hits": 0, "success": False,
+    "cost": 0.0,
 }
 
 
@@ -548,6 +628,12 @@ def episode_metrics(
     final_ee_quat: Any = None,
     numerical_failure: bool = False,
     driven_joints: Sequence[int] | None = None,
+    optimal_point: Any = None,
+    success_tolerance: float = SUCCESS_TOLERANCE,
+    settle_speed: float = SETTLE_SPEED,
+    settle_time: float = SETTLE_TIME,
+    orientation_tolerance: float = ORIENTATION_TOLERANCE,
+    cost: float | None = None,
 ) -> dict[str, float | int | bool | None]:
     """Metrics of one episode from its concatenated tick trace (definitions: module docstring).
 
@@ -566,6 +652,11 @@ def episode_metrics(
         numerical_failure: the episode ended by numerical instability.
         driven_joints: column indices into ``qvel`` of the joints the law drives (the columns
             the singular vectors are over), or None: the first ``v_min``-width columns, or all.
+        optimal_point: the nearest reachable point to the goal (p,), m, or None: the goal.
+        success_tolerance, settle_speed, settle_time, orientation_tolerance: ``success``'s
+            thresholds (m, rad/s, s, rad).
+        cost: the episode's sum of ``info["cost"]``, or None: ``degenerate_joint_travel``
+            (the same sum over the ticks).
 
     Returns:
         dict with the keys of :data:`METRIC_NAMES`, plain Python values.
@@ -577,7 +668,13 @@ def episode_metrics(
     delta = _check_scalar("fluctuation_delta", fluctuation_delta, positive=True)
     tol = _check_scalar("settle_tolerance", settle_tolerance)
     d_opt = _check_scalar("optimal_distance", optimal_distance)
+    tolerances = tuple(_check_scalar(name, value, positive=True) for name, value in (
+        ("success_tolerance", success_tolerance), ("settle_speed", settle_speed),
+        ("orientation_tolerance", orientation_tolerance)))
+    window = settle_window(_check_scalar("settle_time", settle_time), dt)
     goal_arr = _goal_vector(goal)
+    point = goal_arr if optimal_point is None else _vector("optimal_point", optimal_point,
+                                                           goal_arr.size)
     gq = None if goal_quat is None else _unit_quat("goal_quat", goal_quat)
     fe = None if final_ee is None else _vector("final_ee", final_ee, goal_arr.size)
     fq = None if final_ee_quat is None else _unit_quat("final_ee_quat", final_ee_quat)
@@ -600,7 +697,7 @@ def episode_metrics(
     out.update(_final_state_metrics(x_final, goal_arr, d_opt, q_final, gq))
     out["numerical_failure"] = failed
     if T == 0:
-        return out
+        return out if cost is None else {**out, "cost": _check_scalar("cost", cost)}
     time = arrays["time"]
     dist = np.linalg.norm(arrays["ee"] - goal_arr, axis=1)
     band = arrays["sigma_min"] < sigma_s
@@ -608,4 +705,6 @@ def episode_metrics(
     out.update(_fluctuation_metrics(time, dist, band, delta))
     out.update(_degenerate_metrics(arrays, band, sigma_s, driven, dt))
     out.update(_joint_metrics(arrays, jr))
+    out.update(_success_metrics(arrays, point, gq, tolerances, window, failed))
+    out["cost"] = out["degenerate_joint_travel"] if cost is None else _check_scalar("cost", cost)
     return out

@@ -66,6 +66,11 @@ class EpisodeRecorder:
     def __init__(self, base: Any, **metric_kwargs: Any) -> None:
         self._control_period = float(base.control_period)
         self._position_dim = int(base.position_dim)
+        self._workspace = getattr(base, "workspace", None)
+        success = getattr(base, "success", None)
+        self._success_kwargs = {} if success is None else {
+            "success_tolerance": success.tolerance, "settle_speed": success.speed,
+            "settle_time": success.time, "orientation_tolerance": success.orientation_tolerance}
         self._joint_range = _joint_range(getattr(base, "model", None))
         self._driven_joints = _driven_joints(base)
         unknown = sorted(set(metric_kwargs) - set(METRIC_THRESHOLDS))
@@ -103,6 +108,8 @@ class EpisodeRecorder:
         if "ee_quat" in info and goal.size >= p + 4:
             kwargs["goal_quat"] = goal[p : p + 4]
             kwargs["final_ee_quat"] = info["ee_quat"]
+        if self._workspace is not None:
+            kwargs["optimal_point"] = self._workspace.project(goal[:p])
         return episode_metrics(
             self.trace if trace is None else trace,
             goal[:p],
@@ -113,6 +120,7 @@ class EpisodeRecorder:
             final_ee=info["ee"],
             numerical_failure=bool(info.get("numerical_failure", False)),
             **kwargs,
+            **self._success_kwargs,
             **self._metric_kwargs,
         )
 

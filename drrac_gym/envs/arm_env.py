@@ -37,11 +37,12 @@ from drrac_gym.control.nullspace import NullspacePosture
 from drrac_gym.control.rotations import quat_to_mat
 from drrac_gym.envs import rendering as r
 from drrac_gym.envs.batch_step import MUJOCO_WARNINGS, command, observe, outcome
-from drrac_gym.errors import InvalidArgumentError
+from drrac_gym.errors import InvalidArgumentError, UnknownArgumentError
 from drrac_gym.gl import require_display
 from drrac_gym.metrics import SETTLE_TOLERANCE as SUCCESS_TOLERANCE
 from drrac_gym.robots.base import ASSETS, Robot
 from drrac_gym.tasks import PositionTask
+from drrac_gym.tasks.success import REWARD_TYPES, SettledSuccess, optimal_points
 
 __all__ = [
     "ASSETS", "CONTROLLERS", "GOAL_FREE_REWARD_TERMS", "MUJOCO_WARNINGS", "RESET_OPTIONS",
@@ -53,6 +54,9 @@ CONTROLLERS = LAW_NAMES
 
 RENDER_MODES = ("human", "rgb_array")
 RESET_OPTIONS = ("q0", "qd0", "ee0", "branch", "goal")
+#: The kwargs of settled success and the sparse reward: v1 envs only (v0 keeps the paper's).
+V1_KWARGS = ("reward_type", "success_tolerance", "settle_speed", "settle_time",
+             "orientation_tolerance")
 OBS_MODES = ("flat", "dict")
 #: The reward terms of ``info`` that do not depend on the goal (:meth:`goal_reward` reads them).
 GOAL_FREE_REWARD_TERMS = ("reward_degenerate_speed", "reward_target_jump", "reward_failure")
@@ -71,8 +75,11 @@ class ArmEnv(gym.Env):
     metadata: ClassVar[dict[str, Any]] = {"render_modes": list(RENDER_MODES), "render_fps": 20}
     #: σ_min below which the arm is in the singular band (where Lin–Wu damping is at its maximum).
     singular_band: ClassVar[float] = SINGULAR_BAND
-    #: ``info["is_success"]``: ``distance − optimal_distance`` below this (m), no numerical failure.
+    #: ``info["is_success"]`` (v0): ``distance − optimal_distance`` below this (m), no numerical
+    #: failure. A v1 env's instance has its settled-success ``success_tolerance`` instead.
     success_tolerance: ClassVar[float] = SUCCESS_TOLERANCE
+    #: The env's version: 0 the paper's setting, 1 settled success, ``reward_type``, ``info["cost"]``.
+    version: ClassVar[int] = 0
 
     def __init__(
         self,
@@ -99,6 +106,11 @@ class ArmEnv(gym.Env):
         failure_penalty: float = 10.0,
         terminate_on_failure: bool = True,
         obs_mode: str = "flat",
+        reward_type: str | None = None,
+        success_tolerance: float | None = None,
+        settle_speed: float | None = None,
+        settle_time: float | None = None,
+        orientation_tolerance: float | None = None,
         render_mode: str | None = None,
         width: int = 480,
         height: int = 480,
@@ -152,6 +164,8 @@ class ArmEnv(gym.Env):
         )
         self.tick_loop = TickLoop(self.controller, self.ticks_per_step)
         kernel.warn_if_missing()
+        self._settle_kwargs(reward_type, success_tolerance, settle_speed, settle_time,
+                            orientation_tolerance)
         self._row = slice(0, 1)
         self.control_period = self.controller.control_period
         self.substeps = self.controller.substeps
@@ -175,8 +189,39 @@ class ArmEnv(gym.Env):
         self.goal = np.zeros(task.target_size)
         self.target = np.zeros(task.target_size)
         self.optimal_distance = 0.0
+        self.optimal_point = np.zeros(p)
+        self.settle_window = (None if self.success is None
+                              else self.success.new_window(p, task.target_size > p))
         self._renderer = None
         self._trail: deque[np.ndarray] = deque(maxlen=TRAIL_LENGTH)
+
+    def _settle_kwargs(self, reward_type: str | None, tolerance: float | None,
+                       speed: float | None, time: float | None,
+                       orientation_tolerance: float | None) -> None:
+        """``reward_type`` and :attr:`success` (a :class:`SettledSuccess`, None in v0) from the
+        v1 kwargs; ``TypeError`` naming them on a v0 env, and ``orientation_tolerance`` on a
+        position env."""
+        given = dict(zip(V1_KWARGS, (reward_type, tolerance, speed, time, orientation_tolerance)))
+        given = [name for name, value in given.items() if value is not None]
+        pose = self.task.target_size > self.task.position_dim
+        if self.version == 0 and given:
+            raise UnknownArgumentError(
+                f"{type(self).__name__} got {', '.join(given)}: a v0 env keeps the paper's reward "
+                "and success; these are kwargs of the v1 envs"
+            )
+        if orientation_tolerance is not None and not pose:
+            raise UnknownArgumentError(
+                f"{type(self).__name__} got orientation_tolerance: a position env has no "
+                "orientation to settle"
+            )
+        self.reward_type = check.choice("reward_type", reward_type or "dense", REWARD_TYPES)
+        self.success = None if self.version == 0 else SettledSuccess.of(
+            self.controller.control_period, tolerance, speed, time, orientation_tolerance)
+        if self.success is not None:
+            self.success_tolerance = self.success.tolerance
+            self.settle_speed, self.settle_time = self.success.speed, self.success.time
+            if pose:
+                self.orientation_tolerance = self.success.orientation_tolerance
 
     # ------------------------------------------------------------------ the task's terms
     @property
@@ -223,6 +268,10 @@ class ArmEnv(gym.Env):
         mujoco.mj_forward(self.model, self.data)
         self.goal = goal
         self.optimal_distance = self.workspace.distance(goal[: self.position_dim])
+        if self.settle_window is not None:
+            self.optimal_point = np.asarray(self.workspace.project(goal[: self.position_dim]),
+                                            dtype=float)
+            self.settle_window.clear()
         self.controller.gather()
         self.target = self.controller.measure(gather=False)[0].copy()
         obs, info = self._observe(numerical_failure=False)
@@ -262,12 +311,14 @@ class ArmEnv(gym.Env):
         the env's ``compute_reward`` (the goal-env interface of HER relabelling).
 
         ``achieved_goal`` and ``desired_goal`` are (target_size,) or (batch, target_size), as in
-        the ``"dict"`` observation; ``info`` is that step's info, or a sequence of ``batch`` infos.
-        Only ``reward_distance`` depends on the goal: −(‖achieved − desired‖ − distance of desired
-        to the reachable set), positions only; the other terms (:data:`GOAL_FREE_REWARD_TERMS`)
-        are read from ``info`` (so SB3's ``HerReplayBuffer`` needs ``copy_info_dict=True``).
-        Returns a float for one goal, else an array (batch,), equal to the env's reward bit for
-        bit for the goal the step ran with.
+        the ``"dict"`` observation; ``info`` is that step's info, or a sequence (or array) of
+        ``batch`` infos. ``reward_type="dense"``: only ``reward_distance`` depends on the goal:
+        −(‖achieved − desired‖ − distance of desired to the reachable set), positions only; the
+        other terms (:data:`GOAL_FREE_REWARD_TERMS`) are read from ``info``. ``"sparse"``: 0 if
+        the info's settle window (:mod:`drrac_gym.tasks.success`) is settled at the nearest
+        reachable point to ``desired`` (and its orientation), else −1. Either way SB3's
+        ``HerReplayBuffer`` needs ``copy_info_dict=True``. Returns a float for one goal, else an
+        array (batch,), equal to the env's reward bit for bit for the goal the step ran with.
         """
         size, p = self.task.target_size, self.position_dim
         achieved, single = check.finite_rows("achieved_goal", achieved_goal, size)
@@ -278,6 +329,10 @@ class ArmEnv(gym.Env):
                 f"compute_reward needs one info per goal: got {len(achieved)} achieved, "
                 f"{len(desired)} desired goals and {len(infos)} infos"
             )
+        if self.reward_type == "sparse":
+            rewards = self.success.rewards(desired, optimal_points(self.workspace, desired[:, :p]),
+                                           infos)
+            return float(rewards[0]) if single else rewards
         rewards = np.empty(len(achieved))
         for k, (a, g, step_info) in enumerate(zip(achieved, desired, infos)):
             missing = [term for term in GOAL_FREE_REWARD_TERMS if term not in step_info]

@@ -83,7 +83,10 @@ def observe(envs: Sequence[ArmEnv], ctl: BatchArmController, rows: slice | np.nd
                         for i in range(len(envs))]
     distance = np.sqrt(row_dot(ee - goal_pos, ee - goal_pos))
     optimal = np.array([env.optimal_distance for env in envs], dtype=float)
-    success = ~failed & (distance - optimal < first.success_tolerance)
+    if first.success is None:
+        success = ~failed & (distance - optimal < first.success_tolerance)
+    else:
+        success = ~failed & _settled(envs, goals)
     targets = _stack([env.target for env in envs]).copy()
     warnings = (_stack([env.data.warning.number for env in envs]) - 1).tolist()
     distances, optimals = distance.tolist(), optimal.tolist()
@@ -104,8 +107,37 @@ def observe(envs: Sequence[ArmEnv], ctl: BatchArmController, rows: slice | np.nd
         }
         for key, value in extra_info.items():
             info[key] = float(value[i]) if value.ndim == 1 else value[i]
+        if env.settle_window is not None:
+            info.update(env.settle_window.info())
         infos.append(info)
     return observations, infos
+
+
+def _settled(envs: Sequence[ArmEnv], goals: np.ndarray) -> np.ndarray:
+    """Whether each v1 sub-env's settle window is settled at its optimal point (N,) bool
+    (:meth:`~drrac_gym.tasks.success.SettledSuccess.settled`)."""
+    windows = [env.settle_window for env in envs]
+    pose = windows[0].quat is not None
+    p = envs[0].position_dim
+    return envs[0].success.settled(
+        np.stack([w.ee for w in windows]), np.stack([w.speed for w in windows]),
+        np.array([w.count for w in windows]), np.stack([env.optimal_point for env in envs]),
+        np.stack([w.quat for w in windows]) if pose else None, goals[:, p:] if pose else None)
+
+
+def _push_ticks(envs: Sequence[ArmEnv], records: TickRecords) -> None:
+    """Each v1 sub-env's valid ticks of the step into its settle window."""
+    for i, env in enumerate(envs):
+        valid = records.valid[i]
+        quat = None if records.ee_quat is None else records.ee_quat[i][valid]
+        env.settle_window.push(records.ee[i][valid], records.qvel[i][valid], quat)
+
+
+def _step_cost(records: TickRecords, band: float, dt: float) -> np.ndarray:
+    """``info["cost"]`` (N,), rad: the step's degenerate joint travel, Σ over its valid ticks of
+    Σ_{i: σ_i < band} |v_iᵀ q̇| Δt (the ``degenerate_joint_travel`` metric's sum, per step)."""
+    singular = (records.sigma < band) & records.valid[..., None]
+    return np.sum(np.where(singular, np.abs(records.singular_speed), 0.0), axis=(1, 2)) * dt
 
 
 def outcome(envs: Sequence[ArmEnv], ctl: BatchArmController, rows: slice | np.ndarray,
@@ -117,6 +149,8 @@ def outcome(envs: Sequence[ArmEnv], ctl: BatchArmController, rows: slice | np.nd
     were clipped and the targets before the step (N, target_size); ``info["ticks"]`` unless
     ``ticks`` is False."""
     first = envs[0]
+    if first.success is not None:
+        _push_ticks(envs, records)
     observations, infos = observe(envs, ctl, rows, failed)
     valid = records.valid
     n_valid = valid.sum(axis=1)
@@ -136,10 +170,17 @@ def outcome(envs: Sequence[ArmEnv], ctl: BatchArmController, rows: slice | np.nd
         "reward_failure": np.where(failed, -first.failure_penalty, 0.0),
     }
     rewards = np.zeros(len(envs))
+    if first.reward_type == "sparse":
+        rewards = np.where([info["is_success"] for info in infos], 0.0, -1.0)
+        terms = {}
     for term in terms.values():
         rewards += term
     contacts = records.joint_limit.any(axis=2).sum(axis=1)
+    cost = None if first.success is None else _step_cost(
+        records, first.singular_band, first.control_period).tolist()
     for i, info in enumerate(infos):
+        if cost is not None:
+            info["cost"] = cost[i]
         for key, term in terms.items():
             info[key] = float(term[i])
         info["action_clipped"] = bool(clipped[i])

@@ -11,7 +11,7 @@ from __future__ import annotations
 
 from collections.abc import Sequence
 from dataclasses import replace
-from typing import Any
+from typing import Any, ClassVar
 
 from gymnasium.utils import EzPickle
 
@@ -115,6 +115,8 @@ class PandaPositionV1Env(ArmEnv, EzPickle):
     {version_history}
     """
 
+    version: ClassVar[int] = 1
+
     def __init__(self, *, ee_offset: float = 0.0, nullspace_kp: float = 0.0,
                  nullspace_kd: float = 0.0, q_rest: Sequence[float] | None = None,
                  action_mode: str = "absolute", action_scale: float | None = None,
@@ -193,6 +195,8 @@ class PandaPoseV1Env(ArmEnv, EzPickle):
 
     {version_history}
     """
+
+    version: ClassVar[int] = 1
 
     def __init__(self, *, ee_offset: float = 0.0, nullspace_kp: float = 0.0,
                  nullspace_kd: float = 0.0, q_rest: Sequence[float] | None = None,

@@ -208,11 +208,13 @@ class Puma560PoseEnv(ArmEnv, EzPickle):
 
 class Puma560PositionV1Env(Puma560PositionEnv):
     __doc__ = Puma560PositionEnv.__doc__
+    version: ClassVar[int] = 1
     robot_description: ClassVar[Puma560Robot] = PUMA560_V1
 
 
 class Puma560PoseV1Env(Puma560PoseEnv):
     __doc__ = Puma560PoseEnv.__doc__
+    version: ClassVar[int] = 1
     robot_description: ClassVar[Puma560Robot] = PUMA560_V1
 
     def __init__(self, *, orientation_error: str = "theta", **kwargs: Any) -> None:

@@ -102,6 +102,7 @@ class TwoLinkEnv(ArmEnv, EzPickle):
 
 class TwoLinkV1Env(TwoLinkEnv):
     __doc__ = TwoLinkEnv.__doc__
+    version: ClassVar[int] = 1
     robot_description: ClassVar[TwoLinkRobot] = ROBOT_V1
 
 
