@@ -10,17 +10,25 @@ or ``"goal_offset"`` mode. ``predict`` takes one observation (obs_dim,) or a bat
 from a vector env and returns actions of shape (act_dim,) or (N, act_dim), float32, and the
 unchanged ``state`` (the policies are stateless: they re-plan from the observation every step).
 
-Policies (``margin`` in metres, default :data:`DEFAULT_MARGIN`):
+Policies (``margin`` in metres, default :data:`DEFAULT_MARGIN`), and what each aims at:
 
-* :class:`GoalPolicy` — command the goal itself, reachable or not.
-* :class:`ProjectedGoalPolicy` — command ``workspace.project_inside(goal, margin)``: the nearest
+* :class:`GoalPolicy` — aims at the goal itself, reachable or not: for an unreachable goal the
+  arm is driven onto the singular boundary, where the law decides what happens (DARAC
+  fluctuates there, DRRAC rests).
+* :class:`ProjectedGoalPolicy` — aims at ``workspace.project_inside(goal, margin)``: the nearest
   reachable point kept ``margin`` inside the boundary (two-link: the radius clipped into
-  [r_in + margin, r_out − margin]), so the arm never has to sit on a singular boundary.
-* :class:`DetourPolicy` — as :class:`ProjectedGoalPolicy`, but if the straight segment from the
-  end-effector to that point crosses an unreachable region (two-link: the hole r < r_in; PUMA:
-  the cylinder of radius d3 about joint 1), command ``workspace.detour_waypoint(ee, goal,
-  margin)`` instead: a waypoint on that region's boundary, offset by ``margin``, on the shorter
-  side; once the path is clear, the goal.
+  [r_in + margin, r_out − margin]), so the arm never has to sit on a singular boundary; a
+  reachable goal deeper than ``margin`` is aimed at exactly.
+* :class:`DetourPolicy` — aims where :class:`ProjectedGoalPolicy` does, but if the straight
+  segment from the end-effector to that point crosses an unreachable region (two-link: the
+  hole r < r_in; PUMA: the cylinder of radius d3 about joint 1), first at
+  ``workspace.detour_waypoint(ee, goal, margin)``: a waypoint on that region's boundary, offset
+  by ``margin``, on the shorter side; once the path is clear, the projected point.
+
+The default margin (3 mm) is inside the v1 envs' ``success_tolerance`` (5 mm), so a baseline
+that comes to rest at its aim point settles within the tolerance of the optimal point and
+counts as a success; a margin of ``success_tolerance`` or more never does for a goal beyond
+the boundary.
 
 The workspace geometry comes from ``env.unwrapped.workspace``, which must provide
 ``project_inside(x, margin)`` and ``detour_waypoint(start, goal, margin)`` (see
@@ -42,6 +50,7 @@ from drrac_gym.errors import ArgumentTypeError, InvalidArgumentError
 
 __all__ = [
     "BASELINES",
+    "BASELINE_ARGUMENTS",
     "DEFAULT_MARGIN",
     "DetourPolicy",
     "GoalPolicy",
@@ -50,8 +59,9 @@ __all__ = [
     "make_baseline",
 ]
 
-#: Default distance (m) kept from the workspace boundary by the projected and detour policies.
-DEFAULT_MARGIN = 0.02
+#: Default distance (m) kept from the workspace boundary by the projected and detour policies:
+#: inside the v1 envs' ``success_tolerance`` (5 mm), so that resting there is a success.
+DEFAULT_MARGIN = 0.003
 
 
 class ScriptedPolicy:
@@ -202,8 +212,16 @@ BASELINES: dict[str, type[ScriptedPolicy]] = {
 }
 
 
+#: The arguments each baseline takes (``make_baseline``'s keywords; ``detour:margin=0.003`` on
+#: the command line).
+BASELINE_ARGUMENTS: dict[str, tuple[str, ...]] = {
+    "goal": (), "projected": ("margin",), "detour": ("margin",),
+}
+
+
 def make_baseline(name: str, env: Any, margin: float | None = None) -> ScriptedPolicy:
-    """Build the baseline ``name`` (a key of :data:`BASELINES`) for ``env``."""
+    """Build the baseline ``name`` (a key of :data:`BASELINES`) for ``env``; ``margin`` (m, None:
+    :data:`DEFAULT_MARGIN`) for the baselines that take one, ignored by ``goal``."""
     if name not in BASELINES:
         raise InvalidArgumentError(f"unknown baseline {name!r}; allowed: {', '.join(BASELINES)}")
     cls = BASELINES[name]

@@ -1,6 +1,8 @@
 """The policies of an evaluation, named on the command line as:
 
-* a scripted baseline: ``goal``, ``projected``, ``detour``;
+* a scripted baseline: ``goal``, ``projected``, ``detour``, with its arguments after a colon
+  (``detour:margin=0.003``, ``projected:margin=0.01``: the margin in m; ``goal`` takes none);
+* ``oracle``: a reference, not a deployable policy (:mod:`~drrac_gym.evaluation.oracle`);
 * a Stable-Baselines3 model: ``path/to/model.zip``, its algorithm read from the file, given by
   ``--algo``, or by an ``ALGO:`` prefix (``sac:model.zip``); loaded with its ``VecNormalize``
   statistics when they lie beside it as ``<stem>_vecnormalize.pkl`` (what ``drrac-gym train``
@@ -33,15 +35,16 @@ import json
 import os
 import re
 import zipfile
-from collections.abc import Mapping
+from collections.abc import Mapping, Sequence
 from dataclasses import dataclass, field
 from typing import Any
 
 import gymnasium as gym
 import numpy as np
 
-from drrac_gym.baselines import BASELINES, make_baseline
+from drrac_gym.baselines import BASELINE_ARGUMENTS, BASELINES, make_baseline
 from drrac_gym.errors import EvaluationError, MissingExtraError
+from drrac_gym.evaluation.oracle import ORACLE, OraclePolicy
 from drrac_gym.evaluation.shipped import shipped_policy
 
 #: Stable-Baselines3 algorithms accepted by ``--algo``.
@@ -61,7 +64,9 @@ class PolicySource:
 
     spec: str
     label: str
+    #: A scripted baseline's name (or ``"oracle"``) and its arguments (``margin``, m).
     baseline: str | None = None
+    options: Mapping[str, float] = field(default_factory=dict)
     #: The model's .zip.
     path: str | None = None
     #: From an ``ALGO:`` prefix or an rl-zoo3 run's ``args.yml`` (upper case), else None; and
@@ -115,16 +120,38 @@ def vecnormalize_path(model_path: str) -> str:
     return model_path[: -len(".zip")] + "_vecnormalize.pkl"
 
 
+def _scripted_options(spec: str, name: str, arguments: str) -> dict[str, float]:
+    """The ``k=v`` arguments (comma-separated) of the scripted policy ``name`` in ``spec``, each
+    a float; :class:`EvaluationError` for an unknown one or a value that is no number."""
+    allowed = BASELINE_ARGUMENTS.get(name, ())
+    if not allowed:
+        raise EvaluationError(f"policy {spec!r}: {name} takes no arguments")
+    options: dict[str, float] = {}
+    for item in arguments.split(","):
+        key, sep, raw = item.partition("=")
+        if not sep or key not in allowed:
+            raise EvaluationError(f"policy {spec!r}: unknown argument {item!r}; {name} takes "
+                                  f"{', '.join(allowed)} (as {name}:margin=0.003)")
+        try:
+            options[key] = float(raw)
+        except ValueError:
+            raise EvaluationError(f"policy {spec!r}: {key} must be a number (m), got {raw!r}"
+                                  ) from None
+    return options
+
+
 def resolve_policy(spec: str) -> PolicySource:
     """The :class:`PolicySource` of a ``--policy`` value; :class:`EvaluationError` if it names
-    nothing usable (unknown name, missing or damaged file)."""
+    nothing usable (unknown name, bad argument, missing or damaged file)."""
     label = policy_label(spec)
     algo, target = split_policy_spec(spec)
-    if target in BASELINES:
-        return PolicySource(spec, label, baseline=target)
+    name, sep, arguments = target.partition(":")
+    if name in BASELINES or name == ORACLE:
+        options = _scripted_options(spec, name, arguments) if sep else {}
+        return PolicySource(spec, label, baseline=name, options=options)
     if target.startswith(PRETRAINED):
         target = shipped_policy(target[len(PRETRAINED):]).model
-    allowed = f"allowed: {', '.join(BASELINES)}, or {POLICY_FORMS}"
+    allowed = f"allowed: {', '.join(BASELINES)}, {ORACLE}, or {POLICY_FORMS}"
     if os.path.isdir(target):
         params = _zoo_params(target)
         if params is None:
@@ -333,9 +360,11 @@ class NormalizedPolicy:
 
 
 def make_policy(source: PolicySource | str, env: Any, algo: str | None,
-                margin: float | None) -> Any:
+                margin: float | None, scripted: Sequence[tuple[str, float | None]] = ()) -> Any:
     """The policy of ``source`` (or of a ``--policy`` value, resolved here) for ``env``: a
-    baseline (``margin`` in m, None: its default) or a loaded SB3 model (algorithm:
+    baseline (its own ``margin`` argument, else ``margin`` in m, None: its default), the oracle
+    (searching the scripted family and the baselines ``scripted``, (name, margin) pairs, of the
+    evaluation) or a loaded SB3 model (algorithm:
     :func:`model_algo`), on CPU with one torch thread, behind its ``VecNormalize`` statistics if
     it has them. :class:`EvaluationError` if it cannot be loaded or its observation space is not
     the env's; :class:`~drrac_gym.errors.MissingExtraError` without Stable-Baselines3."""
@@ -347,7 +376,9 @@ def make_policy(source: PolicySource | str, env: Any, algo: str | None,
                 f"policy {source.label!r}: the scripted baselines read the flat observation, not "
                 "a dict one: leave out --env-kwargs obs_mode='dict'"
             )
-        return make_baseline(source.baseline, env, margin)
+        if source.baseline == ORACLE:
+            return OraclePolicy(env, scripted)
+        return make_baseline(source.baseline, env, source.options.get("margin", margin))
     try:  # the 'train' extra
         import stable_baselines3
         import torch

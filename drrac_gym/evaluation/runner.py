@@ -12,6 +12,7 @@ from typing import Any
 
 from tqdm.auto import tqdm
 
+from drrac_gym.baselines import BASELINES
 from drrac_gym.evaluation.config import EvalConfig, apply_policy_env_kwargs, validate_config
 from drrac_gym.evaluation.episode import make_env, run_episode
 from drrac_gym.evaluation.policies import PolicySource, make_policy
@@ -33,7 +34,8 @@ def _cached(config_key: tuple, controller: str, source: PolicySource, config: di
     env = _CACHE[key]
     pkey = (config_key, controller, source.spec)
     if pkey not in _CACHE:
-        _CACHE[pkey] = make_policy(source, env, config["algo"], config["margin"])
+        _CACHE[pkey] = make_policy(source, env, config["algo"], config["margin"],
+                                   config["scripted"])
     return env, _CACHE[pkey]
 
 
@@ -56,6 +58,13 @@ def _run_task(task: Task) -> dict[str, Any]:
     return row
 
 
+def scripted_choices(config: EvalConfig) -> tuple[tuple[str, float | None], ...]:
+    """The (name, margin) of each scripted baseline of ``config`` (its own margin argument, else
+    ``config.margin``; None: the default): what the oracle adds to its search."""
+    return tuple((p.baseline, p.options.get("margin", config.margin)) for p in config.policies
+                 if p.baseline in BASELINES)
+
+
 def row_key(row: dict[str, Any]) -> tuple[str, str, int]:
     """What tells an episode of an evaluation apart: controller, policy label, episode index."""
     return row["controller"], row["policy"], int(row["episode"])
@@ -64,7 +73,7 @@ def row_key(row: dict[str, Any]) -> tuple[str, str, int]:
 def _tasks(config: EvalConfig) -> list[Task]:
     plain = {"env_id": config.env_id, "env_kwargs": dict(config.env_kwargs),
              "max_episode_steps": config.max_episode_steps, "algo": config.algo,
-             "margin": config.margin}
+             "margin": config.margin, "scripted": scripted_choices(config)}
     return [
         (plain, c, p, i, config.seed + i)
         for i in range(config.episodes)
