@@ -67,7 +67,8 @@ def _add_evaluate(sub: argparse._SubParsersAction) -> None:
     ev.add_argument("--controller", nargs="+", default=["darac", "drrac"], metavar="NAME",
                     help="controllers (default: darac drrac)")
     ev.add_argument("--policy", nargs="+", default=["goal", "projected", "detour"],
-                    metavar="POLICY", help="baselines (goal, projected, detour), "
+                    metavar="POLICY", help="baselines (goal, projected, detour; detour:margin=0.003), "
+                    "oracle (a reference: a per-episode search over the scripted family), "
                     "pretrained:NAME (drrac-gym list), SB3 .zip files (ALGO:PATH to give the "
                     "algorithm) or rl-zoo3 run folders; LABEL=... names one in the tables")
     ev.add_argument("--episodes", type=arg.positive_int, default=10, help="episodes per pair")
@@ -90,9 +91,11 @@ def _add_evaluate(sub: argparse._SubParsersAction) -> None:
                     help="override the env's time limit (steps)")
     ev.add_argument("--algo", default=None, help="SB3 algorithm of the .zip policies")
     ev.add_argument("--margin", type=arg.non_negative_float, default=None,
-                    help="boundary margin of projected/detour (m, default 0.02)")
+                    help="boundary margin of projected/detour without a margin of their own (m, "
+                    "default 0.003; per policy: detour:margin=0.003)")
     ev.add_argument("--reference", default=None,
-                    help="reference policy of the paired differences (default: the first)")
+                    help="reference policy of the paired differences (default: per controller, the "
+                    "best scripted baseline by mean return)")
     ev.add_argument("--no-progress", action="store_true", help="no progress bar")
     ev.add_argument("--video", type=arg.non_negative_int, default=0, metavar="N",
                     help="also write OUT/videos/<controller>-<policy>-ep<i>.mp4 of the first N "

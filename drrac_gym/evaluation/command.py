@@ -19,12 +19,13 @@ from drrac_gym.evaluation.config import (
 from drrac_gym.evaluation.log import EpisodeLog
 from drrac_gym.evaluation.policies import resolve_policy
 from drrac_gym.evaluation.ray_tasks import require_ray
-from drrac_gym.evaluation.report import format_table, write_outputs
+from drrac_gym.evaluation.report import format_table, reference_text, write_outputs
 from drrac_gym.evaluation.runner import (
     available_cores,
     record_episodes,
     row_key,
     run_tasks,
+    scripted_labels,
     sort_rows,
 )
 from drrac_gym.evaluation.stats import summarize
@@ -95,13 +96,13 @@ def run_cli(args: Any) -> int:
     finally:
         log.close()
     rows = sort_rows(config, log.kept + rows)
-    stats = summarize(rows, config.reference)
+    stats = summarize(rows, config.reference, scripted_labels(config))
     paths = write_outputs(rows, stats, args.out, config)
     if args.video:
         paths += record_episodes(config, args.video, os.path.join(args.out, "videos"))
     print(format_table(stats))
     if stats["paired"]:
-        print(f"\npaired differences against {stats['reference']!r}:")
+        print(f"\npaired differences against {reference_text(stats)}:")
         print(format_table(stats, kind="paired"))
     print(f"\nwrote {', '.join(paths)}")
     return 0

@@ -52,8 +52,8 @@ class EvalConfig:
     | `env_kwargs` | `{}` | constructor keyword arguments of the env (`--env-kwargs`) |
     | `max_episode_steps` | `None` | step limit (None: the registered one) |
     | `algo` | `None` | SB3 algorithm of the `.zip` policies (None: read from the file) |
-    | `margin` | `None` | margin (m) of the projected and detour baselines (None: their default) |
-    | `reference` | `None` | reference policy of the paired differences (None: the first) |
+    | `margin` | `None` | margin (m) of the projected and detour baselines without a margin argument of their own (`detour:margin=0.003`; None: their default, 3 mm) |
+    | `reference` | `None` | reference policy of the paired differences (None: per controller, the scripted baseline of the highest mean return, else the first policy) |
     """
 
     env_id: str = "drrac_gym/TwoLink-v0"
@@ -79,10 +79,6 @@ class EvalConfig:
     def labels(self) -> tuple[str, ...]:
         """The policies' names in the tables."""
         return tuple(p.label for p in self.policies)
-
-    @property
-    def reference_policy(self) -> str:
-        return self.reference if self.reference is not None else self.labels[0]
 
     def record(self) -> dict[str, Any]:
         """The config as JSON-ready values, each policy as the ``--policy`` value it came from."""

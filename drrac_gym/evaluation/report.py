@@ -15,15 +15,14 @@ from drrac_gym.evaluation.config import EvalConfig
 
 #: Metrics shown in the printed / markdown table (all are in the CSV and JSON files).
 TABLE_METRICS = (
+    "success",
+    "return",
+    "cost",
     "fluctuation_count",
-    "fluctuation_amplitude",
-    "degenerate_joint_travel",
     "self_motion",
     "excess_distance",
-    "settling_time",
-    "peak_joint_speed",
+    "success_time",
     "numerical_failure",
-    "return",
 )
 
 
@@ -46,7 +45,7 @@ def format_table(
     for rec in stats[kind]:
         if rec["metric"] in metrics:
             cells.setdefault((rec["controller"], rec["policy"]), {})[rec["metric"]] = _fmt(rec)
-    rows = [(c, p if kind == "summary" else f"{p} − {stats['reference']}",
+    rows = [(c, p if kind == "summary" else f"{p} − {stats['reference'][c]}",
              *[v.get(m, "–") for m in metrics]) for (c, p), v in cells.items()]
     return tabulate(rows, headers=("controller", "policy", *metrics), tablefmt=fmt,
                     disable_numparse=True)
@@ -93,6 +92,11 @@ def write_outputs(
     return paths
 
 
+def reference_text(stats: dict[str, Any]) -> str:
+    """Which policy each controller's paired differences are against, in words."""
+    return ", ".join(f"`{ref}` ({c})" for c, ref in stats["reference"].items())
+
+
 def markdown_report(stats: dict[str, Any], config: EvalConfig | None = None) -> str:
     lines = []
     if config is not None:
@@ -101,6 +105,6 @@ def markdown_report(stats: dict[str, Any], config: EvalConfig | None = None) -> 
         lines += [title, ""]
     lines += ["Mean ± 95 % t-interval half-width.", "", format_table(stats, "github"), ""]
     if stats["paired"]:
-        lines += [f"Paired differences against `{stats['reference']}` (same episodes).", "",
+        lines += [f"Paired differences against {reference_text(stats)} (same episodes).", "",
                   format_table(stats, "github", kind="paired"), ""]
     return "\n".join(lines)

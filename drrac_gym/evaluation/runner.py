@@ -65,6 +65,12 @@ def scripted_choices(config: EvalConfig) -> tuple[tuple[str, float | None], ...]
                  if p.baseline in BASELINES)
 
 
+def scripted_labels(config: EvalConfig) -> tuple[str, ...]:
+    """The labels of ``config``'s scripted baselines (the candidates for the paired differences'
+    reference: the best of them)."""
+    return tuple(p.label for p in config.policies if p.baseline in BASELINES)
+
+
 def row_key(row: dict[str, Any]) -> tuple[str, str, int]:
     """What tells an episode of an evaluation apart: controller, policy label, episode index."""
     return row["controller"], row["policy"], int(row["episode"])

@@ -54,22 +54,40 @@ def _value(v: Any) -> float | None:
     return float(v)
 
 
-def summarize(rows: Sequence[dict[str, Any]], reference: str | None = None) -> dict[str, Any]:
-    """Statistics of the episode rows: ``{"summary": [...], "paired": [...], "reference": ...}``.
+def best_scripted(rows: Sequence[dict[str, Any]], controller: str, scripted: Sequence[str]
+                  ) -> str | None:
+    """The label among ``scripted`` (the scripted baselines' labels) of the highest mean return
+    under ``controller`` (the first of equal ones), or None if none of them has rows."""
+    means = {}
+    for label in scripted:
+        returns = [float(r["return"]) for r in rows
+                   if r["controller"] == controller and r["policy"] == label]
+        if returns:
+            means[label] = float(np.mean(returns))
+    return max(means, key=means.get) if means else None
+
+
+def summarize(rows: Sequence[dict[str, Any]], reference: str | None = None,
+              scripted: Sequence[str] = ()) -> dict[str, Any]:
+    """Statistics of the episode rows: ``{"summary": [...], "paired": [...], "reference": {...}}``.
 
     ``summary``: one record per controller × policy × metric (:data:`SUMMARY_METRICS`) with n,
     mean, std and the 95 % t-interval. ``paired``: per controller, each policy other than the
-    reference (default: the first policy) against it, the same statistics of the per-episode
-    differences policy − reference over the episodes where both values exist.
+    reference against it, the same statistics of the per-episode differences policy − reference
+    over the episodes where both values exist (the same reset seeds). ``reference`` maps each
+    controller to its reference policy: ``reference`` if given, else the best scripted baseline
+    under that controller (:func:`best_scripted` over the labels ``scripted``), else the first
+    policy.
     """
     controllers = list(dict.fromkeys(r["controller"] for r in rows))
     policies = list(dict.fromkeys(r["policy"] for r in rows))
-    ref = policies[0] if reference is None else reference
     groups: dict[tuple[str, str], dict[int, dict[str, Any]]] = {}
     for r in rows:
         groups.setdefault((r["controller"], r["policy"]), {})[r["episode"]] = r
-    summary, paired = [], []
+    summary, paired, references = [], [], {}
     for c in controllers:
+        ref = reference or best_scripted(rows, c, scripted) or policies[0]
+        references[c] = ref
         for p in policies:
             g = groups.get((c, p), {})
             for m in SUMMARY_METRICS:
@@ -91,4 +109,4 @@ def summarize(rows: Sequence[dict[str, Any]], reference: str | None = None) -> d
                 rec = {"controller": c, "policy": p, "reference": ref, "metric": m}
                 rec.update(_stats(diffs))
                 paired.append(rec)
-    return {"reference": ref, "summary": summary, "paired": paired}
+    return {"reference": references, "summary": summary, "paired": paired}
