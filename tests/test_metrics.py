@@ -536,3 +536,59 @@ def test_short_constant_and_non_finite_traces_give_plain_values(T, constant, see
         assert result == {**metrics(clean, optimal=0.1), "numerical_failure": True}
     if constant or T < 2:
         assert result["fluctuation_count"] == 0 and result["fluctuation_amplitude"] == 0.0
+
+
+# ----------------------------------------------------------------------------- success
+
+
+def test_settled_success_after_the_window_of_rest():
+    # ee on the goal from tick 100 on, at rest from tick 120 on: settled from tick 120 + W - 1.
+    T, W = 300, 20  # settle_time 0.1 s at Δt 5 ms
+    d = np.where(np.arange(T) < 100, 0.05, 0.0)
+    qvel = np.zeros((T, 2))
+    qvel[:120, 0] = 0.5
+    m = metrics(make_trace(T, dist=d, qvel=qvel))
+    assert m["success"] is True
+    assert m["success_time"] == pytest.approx((120 + W - 1) * DT)
+
+
+def test_a_fluctuating_arm_is_never_a_success():
+    # Within the tolerance all the time, but swinging at 1 rad/s peak: never at rest.
+    T = 400
+    t = np.arange(T) * DT
+    qvel = np.stack([np.sin(2 * np.pi * 4 * t), np.zeros(T)], axis=1)
+    m = metrics(make_trace(T, dist=0.002 * np.abs(np.sin(2 * np.pi * 4 * t)), qvel=qvel))
+    assert m["success"] is False and m["success_time"] is None
+
+
+def test_success_is_at_the_optimal_point_and_needs_the_last_tick():
+    T = 100
+    trace = make_trace(T, dist=np.full(T, 0.2))  # at rest 0.2 m short of the goal
+    point = trace["ee"][0]
+    assert metrics(trace, optimal=0.2)["success"] is False  # the optimal point defaults to the goal
+    m = metrics(trace, optimal=0.2, optimal_point=point)
+    assert m["success"] is True and m["success_time"] == pytest.approx(19 * DT)
+    away = dict(trace, ee=trace["ee"].copy())
+    away["ee"][-1] += [0.006, 0.0]  # 6 mm off at the last tick only: not settled at the end
+    m = metrics(away, optimal=0.2, optimal_point=point)
+    assert m["success"] is False and m["success_time"] == pytest.approx(19 * DT)
+    assert metrics(away, optimal=0.2, optimal_point=point, success_tolerance=0.01)["success"]
+
+
+def test_success_needs_the_whole_window_and_no_failure():
+    trace = make_trace(19)  # 19 ticks < W = 20
+    point = trace["ee"][0]
+    assert metrics(trace, optimal=0.2, optimal_point=point)["success"] is False
+    assert metrics(trace, optimal=0.2, optimal_point=point, settle_time=0.09)["success"] is True
+    assert metrics(make_trace(40), optimal=0.2, optimal_point=point,
+                   numerical_failure=True)["success"] is False
+
+
+def test_cost_is_the_given_sum_or_the_degenerate_travel():
+    T = 50
+    trace = make_trace(T, sigma_min=np.full(T, 0.01), degenerate_speed=np.full(T, 2.0))
+    m = metrics(trace)
+    assert m["cost"] == m["degenerate_joint_travel"] == pytest.approx(T * DT * 2.0)
+    assert metrics(trace, cost=0.25)["cost"] == 0.25
+    with pytest.raises(ValueError, match="cost"):
+        metrics(trace, cost=-1.0)

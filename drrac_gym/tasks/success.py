@@ -57,7 +57,7 @@ class SettleWindow:
     def __init__(self, window: int, position_dim: int, pose: bool) -> None:
         self.ee = np.zeros((window, position_dim))
         self.speed = np.zeros(window)
-        self.quat = np.zeros((window, 4)) if pose else None
+        self.quat = np.tile([1.0, 0.0, 0.0, 0.0], (window, 1)) if pose else None
         self.count = 0
 
     def clear(self) -> None:
