@@ -60,6 +60,7 @@ nav:
   - Actuator limits: actuator-limits.md
   - Redundant arms: panda.md
   - Evaluation and metrics: evaluation.md
+  - "Benchmark: success, cost, headroom": benchmark.md
   - Training and pretrained policies: training.md
   - Sweeps (many seeds, Ray, rliable): sweeps.md
   - Reproducing the paper: reproduce.md

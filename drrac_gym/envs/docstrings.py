@@ -11,9 +11,16 @@ from collections.abc import Mapping, Sequence
 from gymnasium.envs.registration import load_env_creator
 
 from drrac_gym.envs import ENV_SPECS
-from drrac_gym.metrics import SETTLE_TOLERANCE
+from drrac_gym.metrics import (
+    ORIENTATION_TOLERANCE,
+    SETTLE_SPEED,
+    SETTLE_TIME,
+    SETTLE_TOLERANCE,
+    SUCCESS_TOLERANCE,
+)
 
-__all__ = ["COMMON_ARGUMENTS", "SUCCESS", "V0_HISTORY", "arguments_table", "document", "env_page"]
+__all__ = ["COMMON_ARGUMENTS", "POSE_V1_ARGUMENTS", "SUCCESS", "V0_HISTORY", "V1_ARGUMENTS",
+           "V1_SUCCESS", "arguments_table", "document", "env_page"]
 
 #: (name, default, description) of the keyword arguments every arm env takes; ``{kp}``-style
 #: fields are the env's defaults.
@@ -73,6 +80,44 @@ the episode's success. Position only: a pose env's orientation error does not en
 ``info["orientation_error"]``)."""
 
 
+#: The ``## Success`` section of the v1 envs: settled success, the sparse reward, the cost.
+V1_SUCCESS = f"""## Success, sparse reward and cost
+``info["is_success"]`` (every step, and at reset, where it is False) is *settled success*: over
+the last ``settle_time`` ({SETTLE_TIME:g} s) of control ticks, across steps, the end-effector has
+stayed within ``success_tolerance`` ({SUCCESS_TOLERANCE * 1e3:g} mm) of the optimal point (the
+goal if reachable, else its nearest reachable point, ``env.unwrapped.optimal_point``) with joint
+speed ‖q̇‖ below ``settle_speed`` ({SETTLE_SPEED:g} rad/s), and the step had no numerical
+failure. A pose env also needs the orientation error below ``orientation_tolerance``
+({ORIENTATION_TOLERANCE:g} rad). A fluctuating arm is never a success: it is not at rest. Its
+value on an episode's last step is the episode's success (the ``success`` metric, whose
+``success_time`` is when it first held).
+
+``reward_type="sparse"``: the reward is −1 on every step that does not end settled and 0 on
+one that does (Gymnasium-Robotics' Fetch convention), instead of the dense sum of Rewards. The
+infos carry the settle window (``settle_ee``, ``settle_joint_speed``, ``settle_ticks``, and
+``settle_quat`` for a pose env), so that with ``obs_mode="dict"``
+``env.unwrapped.compute_reward(achieved_goal, desired_goal, info)`` gives the sparse reward of
+any goal, one or a batch (SB3's ``HerReplayBuffer`` with ``copy_info_dict=True``), the
+relabelled goal's optimal point its nearest reachable point.
+
+``info["cost"]`` (rad): the step's degenerate joint travel, Σ over its ticks of Σ over the
+singular directions (σ_i < 0.02) of |v_iᵀq̇| Δt, >= 0 (Safety-Gymnasium's cost signal for
+constrained RL); over an episode it sums to the ``degenerate_joint_travel`` metric."""
+
+#: The rows of the v1 envs' settled success and reward type.
+V1_ARGUMENTS: tuple[tuple[str, str, str], ...] = (
+    ("reward_type", '`"dense"`', '`"dense"` (see Rewards) or `"sparse"` (−1 until settled, 0 then)'),
+    ("success_tolerance", f"`{SUCCESS_TOLERANCE:g}`",
+     "settled success: distance (m) to the optimal point"),
+    ("settle_speed", f"`{SETTLE_SPEED:g}`", "settled success: joint speed ‖q̇‖ bound (rad/s)"),
+    ("settle_time", f"`{SETTLE_TIME:g}`", "settled success: how long it must hold (s)"),
+)
+#: The pose envs' extra row of settled success.
+POSE_V1_ARGUMENTS: tuple[tuple[str, str, str], ...] = (
+    ("orientation_tolerance", f"`{ORIENTATION_TOLERANCE:g}`",
+     "settled success: orientation error bound (rad)"),
+)
+
 #: The ``## Version History`` of the paper's envs.
 V0_HISTORY = """## Version History
 - v0: the paper's setting (ideal computed torque, no actuator limits, no default speed limit).
@@ -83,13 +128,17 @@ V0_HISTORY = """## Version History
 
 def document(cls: type, defaults: Mapping[str, object], extra: Sequence[tuple[str, str, str]] = (),
              history: str = V0_HISTORY) -> None:
-    """Fill ``{arguments}`` (the :data:`SUCCESS` section, then the arguments table) and
-    ``{version_history}`` in ``cls.__doc__`` (indented 4)."""
+    """Fill ``{arguments}`` (the :data:`SUCCESS` section, or :data:`V1_SUCCESS` and the
+    :data:`V1_ARGUMENTS` rows for a v1 env, then the arguments table) and ``{version_history}``
+    in ``cls.__doc__`` (indented 4)."""
     def indent(text: str) -> str:  # every line after the first, blank lines left blank
         return "\n".join(line if k == 0 or not line else f"    {line}"
                          for k, line in enumerate(text.split("\n")))
 
-    sections = f"{SUCCESS}\n\n{arguments_table(defaults, extra)}"
+    if getattr(cls, "version", 0) >= 1:
+        sections = f"{V1_SUCCESS}\n\n{arguments_table(defaults, (*extra, *V1_ARGUMENTS))}"
+    else:
+        sections = f"{SUCCESS}\n\n{arguments_table(defaults, extra)}"
     cls.__doc__ = cls.__doc__.replace("{arguments}", indent(sections)).replace(
         "{version_history}", indent(history))
 

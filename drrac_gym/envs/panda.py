@@ -18,7 +18,7 @@ from gymnasium.utils import EzPickle
 from drrac_gym.control import PoseSpace, PositionSpace
 from drrac_gym.control.nullspace import posture
 from drrac_gym.envs.arm_env import ArmEnv
-from drrac_gym.envs.docstrings import document
+from drrac_gym.envs.docstrings import POSE_V1_ARGUMENTS, document
 from drrac_gym.robots.panda import PandaRobot
 from drrac_gym.robots.panda.params import QREADY
 from drrac_gym.tasks import PoseTask, PositionTask
@@ -230,7 +230,11 @@ HISTORY = """## Version History
 - v1: initial version (unreleased until 0.2.0), in the v1 setting of the PUMA and two-link envs:
   motor torque limits (``torque_mode``, default ``"qp"``: the law's cost over the torque box), default
   Khatib speed limit V_max = 0.5 m/s, joint-limit-aware reachable set and goals on the start's
-  branch; K_P 64, K_D 16, Δt 3 ms, MuJoCo timestep 1 ms, 15 ticks per step (the PUMA's)."""
+  branch; K_P 64, K_D 16, Δt 3 ms, MuJoCo timestep 1 ms, 15 ticks per step (the PUMA's).
+  Changed in place before release (issue 29): settled success (``success_tolerance``,
+  ``settle_speed``, ``settle_time``; the pose env also ``orientation_tolerance``), ``reward_type``
+  (``"dense"``, the default, or ``"sparse"``) and ``info["cost"]``, as in the other v1 envs."""
 _DEFAULTS = {**ROBOT.defaults._asdict(), "camera": '`"three_quarter"` (also `"front"`)'}
 document(PandaPositionV1Env, _DEFAULTS, PANDA_ARGUMENTS, history=HISTORY)
-document(PandaPoseV1Env, _DEFAULTS, PANDA_ARGUMENTS + POSE_ARGUMENTS, history=HISTORY)
+document(PandaPoseV1Env, _DEFAULTS, PANDA_ARGUMENTS + POSE_ARGUMENTS + POSE_V1_ARGUMENTS,
+         history=HISTORY)

@@ -16,7 +16,7 @@ from gymnasium.utils import EzPickle
 
 from drrac_gym.control import PoseSpace, PositionSpace
 from drrac_gym.envs.arm_env import ArmEnv
-from drrac_gym.envs.docstrings import V0_HISTORY, document
+from drrac_gym.envs.docstrings import POSE_V1_ARGUMENTS, V0_HISTORY, document
 from drrac_gym.robots.puma560 import PUMA560, PUMA560_V1, Puma560Robot
 from drrac_gym.tasks import PoseTask, PositionTask
 
@@ -243,7 +243,15 @@ V1_HISTORY = V0_HISTORY + """
   is drawn again (also before v1's first release). The pose env's default orientation error is ``"theta"`` (e_o = θu: the orientation rows at the stated K_P,
   K_D; v0 keeps ``"sin_half"``). Changed in place before release (issue 28): ``torque_mode``
   (default ``"qp"``: the law's cost over the torque box; ``"clip"`` is the per-joint saturation
-  of before, ``"scale"`` keeps the acceleration's direction)."""
+  of before, ``"scale"`` keeps the acceleration's direction). Changed in place before release (issue 29): ``info["is_success"]`` is settled success (within
+  ``success_tolerance`` 5 mm of the optimal point at joint speed below ``settle_speed`` 0.1 rad/s
+  over the last ``settle_time`` 0.1 s; before: the final distance within 2 mm of
+  ``optimal_distance`` at the last instant), ``reward_type`` (``"dense"``, the default and the
+  reward of before, or ``"sparse"``: −1 until settled, 0 then, with ``compute_reward`` from the
+  infos' settle window), ``info["cost"]`` (the step's degenerate joint travel) and
+  ``env.unwrapped.optimal_point``. The pose
+  env's settled success also needs the orientation error below ``orientation_tolerance``
+  (0.05 rad)."""
 _DEFAULTS_V1 = {**_DEFAULTS, **PUMA560_V1.defaults._asdict()}
 document(Puma560PositionEnv, _DEFAULTS)
 document(Puma560PoseEnv, _DEFAULTS, POSE_ARGUMENTS)
@@ -251,5 +259,5 @@ document(Puma560PositionV1Env, _DEFAULTS_V1, history=V1_HISTORY)
 document(Puma560PoseV1Env, _DEFAULTS_V1,
          (("orientation_error", '`"theta"`', ('f(θ): `"theta"` (e_o = θu, the stated gains), '
                                                '`"sin"`, `"tan_half"`, `"sin_half"` (the v0 default)')),
-          POSE_ARGUMENTS[1]),
+          POSE_ARGUMENTS[1], *POSE_V1_ARGUMENTS),
          history=V1_HISTORY)

@@ -117,4 +117,11 @@ document(TwoLinkV1Env, {**ROBOT_V1.defaults._asdict(), "camera": _CAMERA}, histo
   boundary under DARAC remains. The arm has no joint limits: its reachable set is v0's.
   Changed in place before release (issue 28): ``torque_mode`` (default ``"qp"``: the law's cost
   over the torque box; ``"clip"`` is the per-joint saturation of before, ``"scale"`` keeps the
-  acceleration's direction); DRRAC now rests at the boundary where clipping made it swing.""")
+  acceleration's direction); DRRAC now rests at the boundary where clipping made it swing.
+  Changed in place before release (issue 29): ``info["is_success"]`` is settled success (within
+  ``success_tolerance`` 5 mm of the optimal point at joint speed below ``settle_speed`` 0.1 rad/s
+  over the last ``settle_time`` 0.1 s; before: the final distance within 2 mm of
+  ``optimal_distance`` at the last instant), ``reward_type`` (``"dense"``, the default and the
+  reward of before, or ``"sparse"``: −1 until settled, 0 then, with ``compute_reward`` from the
+  infos' settle window), ``info["cost"]`` (the step's degenerate joint travel) and
+  ``env.unwrapped.optimal_point``.""")
