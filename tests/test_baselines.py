@@ -14,6 +14,7 @@ from hypothesis.extra import numpy as hnp
 
 import drrac_gym  # noqa: F401
 from drrac_gym.baselines import (
+    DEFAULT_MARGIN,
     BASELINES,
     DetourPolicy,
     GoalPolicy,
@@ -86,7 +87,7 @@ def test_predict_single_and_batched_and_matches_action_from_target():
     env = gym.make(ENV_ID)
     obs, _ = env.reset(seed=1, options={"goal": np.array([0.0, 1.2])})
     base = env.unwrapped
-    for name, expected_target in (("goal", [0.0, 1.2]), ("projected", [0.0, 0.98])):
+    for name, expected_target in (("goal", [0.0, 1.2]), ("projected", [0.0, 1 - DEFAULT_MARGIN])):
         policy = make_baseline(name, env)
         action, state = policy.predict(obs)
         assert state is None and action.shape == (2,) and action.dtype == np.float32
@@ -146,7 +147,7 @@ def test_darac_projected_goal_removes_the_fluctuation(ee0, goal):
     proj_m, _ = run("darac", ProjectedGoalPolicy, ee0, goal)
     assert goal_m["fluctuation_count"] >= 10  # measured 19–32
     assert proj_m["fluctuation_count"] <= 1  # measured 0
-    assert proj_m["excess_distance"] == pytest.approx(0.02, abs=2e-3)
+    assert proj_m["excess_distance"] == pytest.approx(DEFAULT_MARGIN, abs=2e-3)
 
 
 @pytest.mark.parametrize("goal", UNREACHABLE)
@@ -164,7 +165,7 @@ def test_detour_goes_round_the_hole(controller):
     det_m, path = run(controller, DetourPolicy, (0.0, 0.5), (0.0, -1.1))
     assert proj_m["numerical_failure"] or proj_m["excess_distance"] > 0.5
     assert not det_m["numerical_failure"]
-    assert det_m["excess_distance"] == pytest.approx(0.02, abs=2e-3)
+    assert det_m["excess_distance"] == pytest.approx(DEFAULT_MARGIN, abs=2e-3)
     assert np.hypot(path[:, 0], path[:, 1]).min() > 0.1
 
 

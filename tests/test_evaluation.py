@@ -18,7 +18,9 @@ from drrac_gym.evaluation import (
     t_quantile_975,
     validate_config,
 )
-from drrac_gym.evaluation.policies import POLICY_FORMS
+from drrac_gym.evaluation.episode import make_env
+from drrac_gym.evaluation.oracle import OraclePolicy, Plan
+from drrac_gym.evaluation.policies import POLICY_FORMS, make_policy, resolve_policy
 
 SHORT = ["--episodes", "3", "--max-episode-steps", "6", "--no-progress"]
 
@@ -33,13 +35,14 @@ def read_csv(path):
 
 
 def test_outputs_and_paired_design(tmp_path, capsys):
-    assert run_cli(tmp_path, "--policy", "goal", "projected", "detour", "--seed", "5") == 0
+    assert run_cli(tmp_path, "--policy", "goal", "projected", "detour", "--seed", "5",
+                   "--reference", "goal") == 0
     printed = capsys.readouterr().out
     assert "fluctuation_count" in printed and "projected − goal" in printed
     rows = read_csv(tmp_path / "episodes.csv")
     assert len(rows) == 2 * 3 * 3
     for key in ("env", "controller", "policy", "episode", "seed", "goal_0", "goal_1", "reachable",
-                "fluctuation_count", "self_motion", "return"):
+                "fluctuation_count", "self_motion", "return", "success", "success_time", "cost"):
         assert key in rows[0]
     # Paired: episode i has seed 5 + i and the same goal in every (controller, policy).
     by_episode = {}
@@ -48,7 +51,8 @@ def test_outputs_and_paired_design(tmp_path, capsys):
         by_episode.setdefault(r["episode"], set()).add((r["goal_0"], r["goal_1"]))
     assert all(len(goals) == 1 for goals in by_episode.values())
     summary = json.loads((tmp_path / "summary.json").read_text())
-    assert summary["reference"] == "goal" and summary["confidence"] == 0.95
+    assert summary["reference"] == {"darac": "goal", "drrac": "goal"}
+    assert summary["confidence"] == 0.95
     rec = next(s for s in summary["summary"] if s["controller"] == "darac"
                and s["policy"] == "goal" and s["metric"] == "return")
     values = [float(r["return"]) for r in rows if r["controller"] == "darac"
@@ -153,7 +157,7 @@ def test_bad_input_subprocess_has_no_traceback(tmp_path):
     )
     assert proc.returncode == 2
     expected = ("drrac-gym evaluate: error: unknown policy 'nope'; allowed: goal, projected, "
-                f"detour, or {POLICY_FORMS}")
+                f"detour, oracle, or {POLICY_FORMS}")
     assert proc.stderr.strip().splitlines() == [expected]
 
 
@@ -231,3 +235,66 @@ def test_bad_run_folders_are_one_line(tmp_path, capsys):
                      str(folder)])
         err = capsys.readouterr().err.strip().splitlines()
         assert code == 2 and len(err) == 1 and needle in err[0]
+
+
+# ----------------------------------------------------------------------------- issue 29
+
+
+def test_a_baseline_takes_its_margin_as_an_argument():
+    source = resolve_policy("detour:margin=0.01")
+    assert (source.baseline, source.label, dict(source.options)) == (
+        "detour", "detour:margin=0.01", {"margin": 0.01})
+    env = make_env("drrac_gym/TwoLink-v1", {}, "darac", None)
+    assert make_policy(source, env, None, 0.002).margin == 0.01  # its own over --margin
+    assert make_policy("projected", env, None, 0.002).margin == 0.002
+    assert make_policy("projected", env, None, None).margin == 0.003
+
+
+@pytest.mark.parametrize("spec, words", [
+    ("goal:margin=0.01", "goal takes no arguments"),
+    ("detour:width=0.01", "unknown argument 'width=0.01'; detour takes margin"),
+    ("detour:margin=abc", "margin must be a number"),
+    ("projected:margin=-0.1", "margin (m) must be a finite number >= 0"),
+    ("detour:margin=0.9", "margin must be in"),
+])
+def test_a_bad_policy_argument_is_one_line_and_exit_2(spec, words, capsys):
+    code = main(["evaluate", "--env", "drrac_gym/TwoLink-v1", "--policy", spec,
+                 "--episodes", "1", "--no-progress", "--out", "/tmp/never-written"])
+    err = capsys.readouterr().err.strip()
+    assert code == 2 and len(err.splitlines()) == 1 and words in err, err
+
+
+def test_the_oracle_is_never_below_a_scripted_baseline():
+    config = EvalConfig(env_id="drrac_gym/TwoLink-v1", controllers=("darac",),
+                        policies=("oracle", "goal", "projected", "detour:margin=0.01"),
+                        episodes=3, seed=5000)
+    rows = evaluate(config)
+    by_episode: dict[int, dict[str, float]] = {}
+    for row in rows:
+        by_episode.setdefault(row["episode"], {})[row["policy"]] = row["return"]
+        assert "success" in row and "success_time" in row and "cost" in row
+    for returns in by_episode.values():
+        assert returns["oracle"] >= max(v for k, v in returns.items() if k != "oracle")
+    # Its search holds each baseline's own episode, bit for bit (the twin env is the env).
+    env = make_env("drrac_gym/TwoLink-v1", {}, "darac", None)
+    oracle = OraclePolicy(env, (("detour", 0.01),))
+    obs, _ = env.reset(seed=5000)
+    oracle.predict(obs, episode_start=np.array([True]))
+    searched = dict(zip(oracle.plans, oracle.returns))
+    assert len(oracle.plans) < 20  # affordable: under 20 baseline episodes per episode
+    assert searched[Plan("goal")] == by_episode[0]["goal"]
+    assert searched[Plan("detour", 0.01)] == by_episode[0]["detour:margin=0.01"]
+
+
+def test_paired_differences_are_against_the_best_scripted_baseline():
+    rows = [{"controller": c, "policy": p, "episode": i, "return": r}
+            for c, best in (("darac", "detour"), ("drrac", "goal"))
+            for i in range(3)
+            for p, r in (("oracle", 0.0), ("goal", -1.0 if best == "goal" else -5.0),
+                         ("detour", -1.0 if best == "detour" else -5.0))]
+    stats = summarize(rows, scripted=("goal", "detour"))
+    assert stats["reference"] == {"darac": "detour", "drrac": "goal"}
+    oracle = [r for r in stats["paired"] if r["policy"] == "oracle" and r["metric"] == "return"]
+    assert [r["mean"] for r in oracle] == [1.0, 1.0]
+    assert summarize(rows, "oracle", ("goal",))["reference"] == {"darac": "oracle",
+                                                                 "drrac": "oracle"}

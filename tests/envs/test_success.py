@@ -12,8 +12,12 @@ from drrac_gym.metrics import SETTLE_TOLERANCE
 def test_the_tolerance_is_the_settling_band_and_documented():
     assert ArmEnv.success_tolerance == SETTLE_TOLERANCE == 2e-3
     for env_id in ENV_SPECS:
-        doc = gym.make(env_id).unwrapped.__doc__
-        assert "## Success" in doc and "below 2 mm" in doc
+        env = gym.make(env_id).unwrapped
+        if env.version == 0:
+            assert "## Success" in env.__doc__ and "below 2 mm" in env.__doc__
+        else:  # v1: settled success (tests/envs/test_settled_success.py)
+            assert "## Success, sparse reward and cost" in env.__doc__
+            assert "within ``success_tolerance`` (5 mm)" in env.__doc__
 
 
 @pytest.mark.parametrize("env_id", list(ENV_SPECS))
