@@ -57,10 +57,15 @@ class SettleWindow:
     def __init__(self, window: int, position_dim: int, pose: bool) -> None:
         self.ee = np.zeros((window, position_dim))
         self.speed = np.zeros(window)
-        self.quat = np.tile([1.0, 0.0, 0.0, 0.0], (window, 1)) if pose else None
-        self.count = 0
+        self.quat = np.zeros((window, 4)) if pose else None
+        self.clear()
 
     def clear(self) -> None:
+        """Empty: zeros (identity orientations), so that a reset's infos are a fresh env's."""
+        self.ee[:] = 0.0
+        self.speed[:] = 0.0
+        if self.quat is not None:
+            self.quat[:] = [1.0, 0.0, 0.0, 0.0]
         self.count = 0
 
     def push(self, ee: np.ndarray, qvel: np.ndarray, quat: np.ndarray | None) -> None:
