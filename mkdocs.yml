@@ -54,6 +54,8 @@ nav:
       - TwoLink-v1: envs/TwoLink-v1.md
       - Puma560Position-v1: envs/Puma560Position-v1.md
       - Puma560Pose-v1: envs/Puma560Pose-v1.md
+      - PandaPosition-v1: envs/PandaPosition-v1.md
+      - PandaPose-v1: envs/PandaPose-v1.md
       - The PUMA 560 model: puma560.md
   - Vector envs: vector.md
   - Controllers and equations: controllers.md

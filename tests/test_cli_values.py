@@ -75,7 +75,7 @@ EVALUATE = [
     (("--env-kwargs", "kp='high'"), "kp"),
     (("--env-kwargs", "max_speed=nan"), "max_speed"),
     (("--env-kwargs", "control_period=0.0051"), "control_period"),
-    (("--policy", "detour:margin=x"), "unknown policy 'detour:margin=x'"),
+    (("--policy", "detour:margin=x"), "policy 'detour:margin=x': margin must be a number (m), got 'x'"),
     (("--reference", "nope"), "unknown reference policy 'nope'"),
     (("--controller", "drrac", "drrac"), "controllers given twice"),
 ]

@@ -37,16 +37,21 @@ from drrac_gym.control.nullspace import NullspacePosture
 from drrac_gym.control.rotations import quat_to_mat
 from drrac_gym.envs import rendering as r
 from drrac_gym.envs.batch_step import MUJOCO_WARNINGS, command, observe, outcome
-from drrac_gym.errors import InvalidArgumentError, UnknownArgumentError
+from drrac_gym.errors import InvalidArgumentError
 from drrac_gym.gl import require_display
 from drrac_gym.metrics import SETTLE_TOLERANCE as SUCCESS_TOLERANCE
 from drrac_gym.robots.base import ASSETS, Robot
 from drrac_gym.tasks import PositionTask
-from drrac_gym.tasks.success import REWARD_TYPES, SettledSuccess, optimal_points
+from drrac_gym.tasks.success import (
+    REWARD_TYPES,
+    SETTLE_DEFAULTS,
+    SettledSuccess,
+    optimal_points,
+)
 
 __all__ = [
     "ASSETS", "CONTROLLERS", "GOAL_FREE_REWARD_TERMS", "MUJOCO_WARNINGS", "RESET_OPTIONS",
-    "TORQUE_HOLDS", "ArmEnv",
+    "TORQUE_HOLDS", "ArmEnv", "SettledPoseV1", "SettledSuccessV1",
 ]
 
 #: The controller kwarg's values: the laws of :mod:`drrac_gym.control`.
@@ -54,9 +59,7 @@ CONTROLLERS = LAW_NAMES
 
 RENDER_MODES = ("human", "rgb_array")
 RESET_OPTIONS = ("q0", "qd0", "ee0", "branch", "goal")
-#: The kwargs of settled success and the sparse reward: v1 envs only (v0 keeps the paper's).
-V1_KWARGS = ("reward_type", "success_tolerance", "settle_speed", "settle_time",
-             "orientation_tolerance")
+
 OBS_MODES = ("flat", "dict")
 #: The reward terms of ``info`` that do not depend on the goal (:meth:`goal_reward` reads them).
 GOAL_FREE_REWARD_TERMS = ("reward_degenerate_speed", "reward_target_jump", "reward_failure")
@@ -78,7 +81,8 @@ class ArmEnv(gym.Env):
     #: ``info["is_success"]`` (v0): ``distance − optimal_distance`` below this (m), no numerical
     #: failure. A v1 env's instance has its settled-success ``success_tolerance`` instead.
     success_tolerance: ClassVar[float] = SUCCESS_TOLERANCE
-    #: The env's version: 0 the paper's setting, 1 settled success, ``reward_type``, ``info["cost"]``.
+    #: The env's version: 0 the paper's setting; 1 (:class:`SettledSuccessV1`) settled success,
+    #: ``reward_type``, ``info["cost"]``.
     version: ClassVar[int] = 0
 
     def __init__(
@@ -106,11 +110,6 @@ class ArmEnv(gym.Env):
         failure_penalty: float = 10.0,
         terminate_on_failure: bool = True,
         obs_mode: str = "flat",
-        reward_type: str | None = None,
-        success_tolerance: float | None = None,
-        settle_speed: float | None = None,
-        settle_time: float | None = None,
-        orientation_tolerance: float | None = None,
         render_mode: str | None = None,
         width: int = 480,
         height: int = 480,
@@ -164,8 +163,7 @@ class ArmEnv(gym.Env):
         )
         self.tick_loop = TickLoop(self.controller, self.ticks_per_step)
         kernel.warn_if_missing()
-        self._settle_kwargs(reward_type, success_tolerance, settle_speed, settle_time,
-                            orientation_tolerance)
+        self._settle_kwargs(**getattr(self, "_v1_kwargs", {}))
         self._row = slice(0, 1)
         self.control_period = self.controller.control_period
         self.substeps = self.controller.substeps
@@ -195,32 +193,19 @@ class ArmEnv(gym.Env):
         self._renderer = None
         self._trail: deque[np.ndarray] = deque(maxlen=TRAIL_LENGTH)
 
-    def _settle_kwargs(self, reward_type: str | None, tolerance: float | None,
-                       speed: float | None, time: float | None,
-                       orientation_tolerance: float | None) -> None:
+    def _settle_kwargs(self, reward_type: str = "dense", success_tolerance: float | None = None,
+                       settle_speed: float | None = None, settle_time: float | None = None,
+                       orientation_tolerance: float | None = None) -> None:
         """``reward_type`` and :attr:`success` (a :class:`SettledSuccess`, None in v0) from the
-        v1 kwargs; ``TypeError`` naming them on a v0 env, and ``orientation_tolerance`` on a
-        position env."""
-        given = dict(zip(V1_KWARGS, (reward_type, tolerance, speed, time, orientation_tolerance)))
-        given = [name for name, value in given.items() if value is not None]
-        pose = self.task.target_size > self.task.position_dim
-        if self.version == 0 and given:
-            raise UnknownArgumentError(
-                f"{type(self).__name__} got {', '.join(given)}: a v0 env keeps the paper's reward "
-                "and success; these are kwargs of the v1 envs"
-            )
-        if orientation_tolerance is not None and not pose:
-            raise UnknownArgumentError(
-                f"{type(self).__name__} got orientation_tolerance: a position env has no "
-                "orientation to settle"
-            )
-        self.reward_type = check.choice("reward_type", reward_type or "dense", REWARD_TYPES)
+        v1 kwargs (:class:`SettledSuccessV1`)."""
+        self.reward_type = check.choice("reward_type", reward_type, REWARD_TYPES)
         self.success = None if self.version == 0 else SettledSuccess.of(
-            self.controller.control_period, tolerance, speed, time, orientation_tolerance)
+            self.controller.control_period, success_tolerance, settle_speed, settle_time,
+            orientation_tolerance)
         if self.success is not None:
             self.success_tolerance = self.success.tolerance
             self.settle_speed, self.settle_time = self.success.speed, self.success.time
-            if pose:
+            if self.task.target_size > self.task.position_dim:
                 self.orientation_tolerance = self.success.orientation_tolerance
 
     # ------------------------------------------------------------------ the task's terms
@@ -457,3 +442,38 @@ class ArmEnv(gym.Env):
             markers.append(r.Marker(mujoco.mjtGeom.mjGEOM_CYLINDER, (*outline.cylinder, 0.0),
                                     base, r.CYLINDER_RGBA))
         return markers
+
+
+class SettledSuccessV1:
+    """Mixin of the v1 envs (before the env class in the bases): the kwargs of settled success
+    and the reward type, which :class:`ArmEnv` reads (:mod:`drrac_gym.tasks.success`) and
+    ``EzPickle`` records. v0 envs do not take them (the paper's reward and success)."""
+
+    version: ClassVar[int] = 1
+
+    def __init__(self, *args: Any, reward_type: str = "dense",
+                 success_tolerance: float = SETTLE_DEFAULTS["success_tolerance"],
+                 settle_speed: float = SETTLE_DEFAULTS["settle_speed"],
+                 settle_time: float = SETTLE_DEFAULTS["settle_time"], **kwargs: Any) -> None:
+        self._v1_kwargs = {"reward_type": reward_type, "success_tolerance": success_tolerance,
+                           "settle_speed": settle_speed, "settle_time": settle_time,
+                           **self._pose_kwargs(kwargs)}
+        super().__init__(*args, **kwargs)
+        if hasattr(self, "_ezpickle_kwargs"):  # the v1 kwargs of the constructor call too
+            self._ezpickle_kwargs = {**self._ezpickle_kwargs, **self._v1_kwargs}
+
+    def _pose_kwargs(self, kwargs: dict[str, Any]) -> dict[str, Any]:
+        return {}
+
+
+class SettledPoseV1(SettledSuccessV1):
+    """:class:`SettledSuccessV1` of a pose env: also ``orientation_tolerance`` (rad)."""
+
+    def __init__(self, *args: Any,
+                 orientation_tolerance: float = SETTLE_DEFAULTS["orientation_tolerance"],
+                 **kwargs: Any) -> None:
+        self._orientation_tolerance = orientation_tolerance
+        super().__init__(*args, **kwargs)
+
+    def _pose_kwargs(self, kwargs: dict[str, Any]) -> dict[str, Any]:
+        return {"orientation_tolerance": self._orientation_tolerance}

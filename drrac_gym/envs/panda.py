@@ -11,13 +11,13 @@ from __future__ import annotations
 
 from collections.abc import Sequence
 from dataclasses import replace
-from typing import Any, ClassVar
+from typing import Any
 
 from gymnasium.utils import EzPickle
 
 from drrac_gym.control import PoseSpace, PositionSpace
 from drrac_gym.control.nullspace import posture
-from drrac_gym.envs.arm_env import ArmEnv
+from drrac_gym.envs.arm_env import ArmEnv, SettledPoseV1, SettledSuccessV1
 from drrac_gym.envs.docstrings import POSE_V1_ARGUMENTS, document
 from drrac_gym.robots.panda import PandaRobot
 from drrac_gym.robots.panda.params import QREADY
@@ -34,7 +34,7 @@ def _robot_and_posture(ee_offset: float, nullspace_kp: float, nullspace_kd: floa
     return robot, posture(nullspace_kp, nullspace_kd, QREADY if q_rest is None else q_rest, 7)
 
 
-class PandaPositionV1Env(ArmEnv, EzPickle):
+class PandaPositionV1Env(SettledSuccessV1, ArmEnv, EzPickle):
     """Franka Emika Panda whose end-effector position is driven to a Cartesian target by a
     resolved-acceleration controller (DRRAC by default) on all seven joints: a 3-row task on 7
     joints, so four redundant degrees of freedom (self-motion that the end-effector does not see).
@@ -115,8 +115,6 @@ class PandaPositionV1Env(ArmEnv, EzPickle):
     {version_history}
     """
 
-    version: ClassVar[int] = 1
-
     def __init__(self, *, ee_offset: float = 0.0, nullspace_kp: float = 0.0,
                  nullspace_kd: float = 0.0, q_rest: Sequence[float] | None = None,
                  action_mode: str = "absolute", action_scale: float | None = None,
@@ -129,7 +127,7 @@ class PandaPositionV1Env(ArmEnv, EzPickle):
         super().__init__(robot, task, "ee", None, task_posture, **kwargs)
 
 
-class PandaPoseV1Env(ArmEnv, EzPickle):
+class PandaPoseV1Env(SettledPoseV1, ArmEnv, EzPickle):
     """Franka Emika Panda whose end-effector pose (position and orientation) is driven to a
     Cartesian target by a resolved-acceleration controller (DRRAC by default) on all seven
     joints: a 6-row task on 7 joints, one redundant degree of freedom (the elbow's swivel).
@@ -195,8 +193,6 @@ class PandaPoseV1Env(ArmEnv, EzPickle):
 
     {version_history}
     """
-
-    version: ClassVar[int] = 1
 
     def __init__(self, *, ee_offset: float = 0.0, nullspace_kp: float = 0.0,
                  nullspace_kd: float = 0.0, q_rest: Sequence[float] | None = None,

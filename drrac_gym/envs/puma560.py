@@ -15,7 +15,7 @@ from typing import Any, ClassVar
 from gymnasium.utils import EzPickle
 
 from drrac_gym.control import PoseSpace, PositionSpace
-from drrac_gym.envs.arm_env import ArmEnv
+from drrac_gym.envs.arm_env import ArmEnv, SettledPoseV1, SettledSuccessV1
 from drrac_gym.envs.docstrings import POSE_V1_ARGUMENTS, V0_HISTORY, document
 from drrac_gym.robots.puma560 import PUMA560, PUMA560_V1, Puma560Robot
 from drrac_gym.tasks import PoseTask, PositionTask
@@ -206,15 +206,13 @@ class Puma560PoseEnv(ArmEnv, EzPickle):
         super().__init__(robot, task, "flange", None, **kwargs)
 
 
-class Puma560PositionV1Env(Puma560PositionEnv):
+class Puma560PositionV1Env(SettledSuccessV1, Puma560PositionEnv):
     __doc__ = Puma560PositionEnv.__doc__
-    version: ClassVar[int] = 1
     robot_description: ClassVar[Puma560Robot] = PUMA560_V1
 
 
-class Puma560PoseV1Env(Puma560PoseEnv):
+class Puma560PoseV1Env(SettledPoseV1, Puma560PoseEnv):
     __doc__ = Puma560PoseEnv.__doc__
-    version: ClassVar[int] = 1
     robot_description: ClassVar[Puma560Robot] = PUMA560_V1
 
     def __init__(self, *, orientation_error: str = "theta", **kwargs: Any) -> None:

@@ -8,7 +8,7 @@ from typing import Any, ClassVar
 from gymnasium.utils import EzPickle
 
 from drrac_gym.control import PositionSpace
-from drrac_gym.envs.arm_env import ArmEnv
+from drrac_gym.envs.arm_env import ArmEnv, SettledSuccessV1
 from drrac_gym.envs.docstrings import V0_HISTORY, document
 from drrac_gym.robots.base import V1_TORQUE_MODE
 from drrac_gym.robots.two_link import TwoLinkRobot
@@ -100,9 +100,8 @@ class TwoLinkEnv(ArmEnv, EzPickle):
         super().__init__(robot, task, "ee", None, **kwargs)
 
 
-class TwoLinkV1Env(TwoLinkEnv):
+class TwoLinkV1Env(SettledSuccessV1, TwoLinkEnv):
     __doc__ = TwoLinkEnv.__doc__
-    version: ClassVar[int] = 1
     robot_description: ClassVar[TwoLinkRobot] = ROBOT_V1
 
 

@@ -34,10 +34,13 @@ from drrac_gym.metrics import (
     settle_window,
 )
 
-__all__ = ["REWARD_TYPES", "SETTLE_INFO", "SettleWindow", "SettledSuccess", "optimal_points"]
+__all__ = ["REWARD_TYPES", "SETTLE_DEFAULTS", "SETTLE_INFO", "SettleWindow", "SettledSuccess", "optimal_points"]
 
 #: ``reward_type``: ``"dense"`` (distance to go and the penalties) or ``"sparse"`` (−1 / 0).
 REWARD_TYPES = ("dense", "sparse")
+#: The defaults of the v1 envs' settled-success kwargs (m, rad/s, s, rad).
+SETTLE_DEFAULTS = {"success_tolerance": SUCCESS_TOLERANCE, "settle_speed": SETTLE_SPEED,
+                   "settle_time": SETTLE_TIME, "orientation_tolerance": ORIENTATION_TOLERANCE}
 #: The info keys of the settle window that the sparse ``compute_reward`` reads.
 SETTLE_INFO = ("settle_ee", "settle_joint_speed", "settle_ticks")
 

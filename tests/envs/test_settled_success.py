@@ -28,7 +28,7 @@ def rollout(env, policy, seed=None, options=None):
 @pytest.mark.parametrize("name", ["reward_type", "success_tolerance", "settle_speed",
                                   "settle_time", "orientation_tolerance"])
 def test_v0_refuses_the_v1_kwargs(name):
-    with pytest.raises(TypeError, match=f"{name}.*v1"):
+    with pytest.raises(TypeError, match=f"unknown keyword argument.*{name}"):
         gym.make("drrac_gym/TwoLink-v0", **{name: "sparse" if name == "reward_type" else 0.01})
 
 
