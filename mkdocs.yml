@@ -54,6 +54,8 @@ nav:
       - TwoLink-v1: envs/TwoLink-v1.md
       - Puma560Position-v1: envs/Puma560Position-v1.md
       - Puma560Pose-v1: envs/Puma560Pose-v1.md
+      - PandaPosition-v1: envs/PandaPosition-v1.md
+      - PandaPose-v1: envs/PandaPose-v1.md
       - The PUMA 560 model: puma560.md
       - PandaPosition-v1: envs/PandaPosition-v1.md
       - PandaPose-v1: envs/PandaPose-v1.md
@@ -62,6 +64,7 @@ nav:
   - Actuator limits: actuator-limits.md
   - Redundant arms: panda.md
   - Evaluation and metrics: evaluation.md
+  - "Benchmark: success, cost, headroom": benchmark.md
   - Training and pretrained policies: training.md
   - Sweeps (many seeds, Ray, rliable): sweeps.md
   - Reproducing the paper: reproduce.md

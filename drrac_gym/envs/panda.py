@@ -17,8 +17,8 @@ from gymnasium.utils import EzPickle
 
 from drrac_gym.control import PoseSpace, PositionSpace
 from drrac_gym.control.nullspace import posture
-from drrac_gym.envs.arm_env import ArmEnv
-from drrac_gym.envs.docstrings import document
+from drrac_gym.envs.arm_env import ArmEnv, SettledPoseV1, SettledSuccessV1
+from drrac_gym.envs.docstrings import POSE_V1_ARGUMENTS, document
 from drrac_gym.robots.panda import PandaRobot
 from drrac_gym.robots.panda.params import QREADY
 from drrac_gym.tasks import PoseTask, PositionTask
@@ -34,7 +34,7 @@ def _robot_and_posture(ee_offset: float, nullspace_kp: float, nullspace_kd: floa
     return robot, posture(nullspace_kp, nullspace_kd, QREADY if q_rest is None else q_rest, 7)
 
 
-class PandaPositionV1Env(ArmEnv, EzPickle):
+class PandaPositionV1Env(SettledSuccessV1, ArmEnv, EzPickle):
     """Franka Emika Panda whose end-effector position is driven to a Cartesian target by a
     resolved-acceleration controller (DRRAC by default) on all seven joints: a 3-row task on 7
     joints, so four redundant degrees of freedom (self-motion that the end-effector does not see).
@@ -127,7 +127,7 @@ class PandaPositionV1Env(ArmEnv, EzPickle):
         super().__init__(robot, task, "ee", None, task_posture, **kwargs)
 
 
-class PandaPoseV1Env(ArmEnv, EzPickle):
+class PandaPoseV1Env(SettledPoseV1, ArmEnv, EzPickle):
     """Franka Emika Panda whose end-effector pose (position and orientation) is driven to a
     Cartesian target by a resolved-acceleration controller (DRRAC by default) on all seven
     joints: a 6-row task on 7 joints, one redundant degree of freedom (the elbow's swivel).
@@ -226,7 +226,11 @@ HISTORY = """## Version History
 - v1: initial version (unreleased until 0.2.0), in the v1 setting of the PUMA and two-link envs:
   motor torque limits (``torque_mode``, default ``"qp"``: the law's cost over the torque box), default
   Khatib speed limit V_max = 0.5 m/s, joint-limit-aware reachable set and goals on the start's
-  branch; K_P 64, K_D 16, Δt 3 ms, MuJoCo timestep 1 ms, 15 ticks per step (the PUMA's)."""
+  branch; K_P 64, K_D 16, Δt 3 ms, MuJoCo timestep 1 ms, 15 ticks per step (the PUMA's).
+  Changed in place before release (issue 29): settled success (``success_tolerance``,
+  ``settle_speed``, ``settle_time``; the pose env also ``orientation_tolerance``), ``reward_type``
+  (``"dense"``, the default, or ``"sparse"``) and ``info["cost"]``, as in the other v1 envs."""
 _DEFAULTS = {**ROBOT.defaults._asdict(), "camera": '`"three_quarter"` (also `"front"`)'}
 document(PandaPositionV1Env, _DEFAULTS, PANDA_ARGUMENTS, history=HISTORY)
-document(PandaPoseV1Env, _DEFAULTS, PANDA_ARGUMENTS + POSE_ARGUMENTS, history=HISTORY)
+document(PandaPoseV1Env, _DEFAULTS, PANDA_ARGUMENTS + POSE_ARGUMENTS + POSE_V1_ARGUMENTS,
+         history=HISTORY)

@@ -8,7 +8,7 @@ from typing import Any, ClassVar
 from gymnasium.utils import EzPickle
 
 from drrac_gym.control import PositionSpace
-from drrac_gym.envs.arm_env import ArmEnv
+from drrac_gym.envs.arm_env import ArmEnv, SettledSuccessV1
 from drrac_gym.envs.docstrings import V0_HISTORY, document
 from drrac_gym.robots.base import V1_TORQUE_MODE
 from drrac_gym.robots.two_link import TwoLinkRobot
@@ -100,7 +100,7 @@ class TwoLinkEnv(ArmEnv, EzPickle):
         super().__init__(robot, task, "ee", None, **kwargs)
 
 
-class TwoLinkV1Env(TwoLinkEnv):
+class TwoLinkV1Env(SettledSuccessV1, TwoLinkEnv):
     __doc__ = TwoLinkEnv.__doc__
     robot_description: ClassVar[TwoLinkRobot] = ROBOT_V1
 
@@ -116,4 +116,11 @@ document(TwoLinkV1Env, {**ROBOT_V1.defaults._asdict(), "camera": _CAMERA}, histo
   boundary under DARAC remains. The arm has no joint limits: its reachable set is v0's.
   Changed in place before release (issue 28): ``torque_mode`` (default ``"qp"``: the law's cost
   over the torque box; ``"clip"`` is the per-joint saturation of before, ``"scale"`` keeps the
-  acceleration's direction); DRRAC now rests at the boundary where clipping made it swing.""")
+  acceleration's direction); DRRAC now rests at the boundary where clipping made it swing.
+  Changed in place before release (issue 29): ``info["is_success"]`` is settled success (within
+  ``success_tolerance`` 5 mm of the optimal point at joint speed below ``settle_speed`` 0.1 rad/s
+  over the last ``settle_time`` 0.1 s; before: the final distance within 2 mm of
+  ``optimal_distance`` at the last instant), ``reward_type`` (``"dense"``, the default and the
+  reward of before, or ``"sparse"``: −1 until settled, 0 then, with ``compute_reward`` from the
+  infos' settle window), ``info["cost"]`` (the step's degenerate joint travel) and
+  ``env.unwrapped.optimal_point``.""")
