@@ -13,7 +13,7 @@ spec.loader.exec_module(margin_cap)
 
 def test_goals_nearer_the_boundary_than_the_margin_are_counted_as_the_cap(tmp_path):
     (tmp_path / "summary.json").write_text(json.dumps({"config": {
-        "env_id": "drrac_gym/TwoLink-v1", "env_kwargs": {}, "margin": None}}))
+        "env_id": "drrac_gym/TwoLink-v1", "env_kwargs": {}, "margin": 0.02}}))
     # The two-link reach is 1.0 m: a goal at 0.995 m has its 2 cm-inside point 1.5 cm away (the
     # cap); goals at 0.5 m and 0.7 m are the policy's own end points.
     rows = [("drrac", "detour", 0.995, "True", 0.015), ("drrac", "detour", 0.5, "True", 0.002),
