@@ -102,7 +102,7 @@ schedule of eq. (28) is at its maximum ρ_max.
     point o (``optimal_point``, default ``goal``: the goal if reachable, else its nearest reachable
     point) when ‖ee_k − o‖ < ``success_tolerance`` [:data:`SUCCESS_TOLERANCE`, 5e-3 m], the joint
     speed ‖q̇_k‖ (all joints) < ``settle_speed`` [:data:`SETTLE_SPEED`, 0.1 rad/s] and, with
-    ``goal_quat`` and ``ee_quat``, the angle between ``ee_quat``\ _k and ``goal_quat`` < ``orientation_tolerance``
+    ``goal_quat`` and ``ee_quat``, the angle between ``ee_quat`` at tick k and ``goal_quat`` < ``orientation_tolerance``
     [:data:`ORIENTATION_TOLERANCE`, 0.05 rad]. The arm is *settled* at tick k when the W =
     ⌈``settle_time`` / Δt⌉ ticks k − W + 1 … k [``settle_time`` :data:`SETTLE_TIME`, 0.1 s]
     are all at rest near o (:func:`settled_ticks`). ``success``: settled at the last tick and no
