@@ -24,7 +24,8 @@ os.environ.setdefault("MUJOCO_GL", "osmesa")
 TESTS = Path(__file__).resolve().parent
 #: Folders and modules of tests/ whose every test is a lab test.
 LAB = frozenset({
-    "agents", "benchmarks", "sweep", "test_cli.py", "test_cli_errors.py", "test_docs.py",
+    "agents", "benchmarks", "sweep", "test_cli.py", "test_cli_errors.py", "test_cli_values.py",
+    "test_docs.py",
     "test_evaluation.py", "test_figures.py", "test_notebooks.py", "test_puma560_experiments.py",
     "test_reproduce.py", "test_reproduce_panda.py", "test_video.py", "vector/test_sb3.py",
 })

@@ -5,7 +5,6 @@ import gymnasium as gym
 import numpy as np
 import pytest
 from gymnasium.utils.env_checker import check_env
-from stable_baselines3.common.env_checker import check_env as sb3_check_env
 
 from drrac_gym.baselines import DetourPolicy, GoalPolicy, ProjectedGoalPolicy
 from drrac_gym.control.rotations import mat_to_quat
@@ -25,10 +24,15 @@ def null_velocity(q, rows=3):
 
 @pytest.mark.parametrize("env_id", ENVS)
 @pytest.mark.parametrize("controller", CONTROLLERS)
-def test_passes_gymnasium_and_sb3_checkers(make_env, env_id, controller):
-    env = make_env(env_id, controller=controller)
-    check_env(env.unwrapped, skip_render_check=True)
-    sb3_check_env(env.unwrapped, warn=False)
+def test_passes_the_gymnasium_checker(make_env, env_id, controller):
+    check_env(make_env(env_id, controller=controller).unwrapped, skip_render_check=True)
+
+
+@pytest.mark.lab
+@pytest.mark.parametrize("env_id", ENVS)
+@pytest.mark.parametrize("controller", CONTROLLERS)
+def test_passes_the_sb3_checker(make_env, sb3_check_env, env_id, controller):
+    sb3_check_env(make_env(env_id, controller=controller).unwrapped, warn=False)
 
 
 @pytest.mark.parametrize("env_id, obs_size, action_size", [(POSITION, 31, 3), (POSE, 42, 6)])
