@@ -15,6 +15,7 @@ class that pairs it with a task (see ``envs/two_link.py``).
 from __future__ import annotations
 
 from abc import ABC, abstractmethod
+from collections.abc import Callable
 from dataclasses import dataclass
 from pathlib import Path
 from typing import Any, NamedTuple
@@ -57,6 +58,18 @@ class ControlDefaults(NamedTuple):
 V1_TORQUE_MODE = "qp"
 
 NO_OUTLINE = Outline()
+
+
+def sample_start_within(rng: np.random.Generator, qlim: np.ndarray, margin: float,
+                        sigma: Callable[[np.ndarray], float], min_sigma: float) -> np.ndarray:
+    """Joint angles uniform ``margin`` [rad] inside the ranges ``qlim`` (n, 2) [rad], drawn again
+    until ``sigma(q)`` (the task Jacobian's σ_min) is at least ``min_sigma``: a start off the
+    singularities."""
+    lo, hi = qlim[:, 0] + margin, qlim[:, 1] - margin
+    while True:
+        q = rng.uniform(lo, hi)
+        if sigma(q) >= min_sigma:
+            return q
 
 
 @dataclass(frozen=True)

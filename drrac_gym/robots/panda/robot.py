@@ -18,7 +18,7 @@ import numpy as np
 from drrac_gym import validation as check
 from drrac_gym.control.rotations import quat_to_mat
 from drrac_gym.errors import InvalidArgumentError
-from drrac_gym.robots.base import V1_TORQUE_MODE, ControlDefaults, Robot
+from drrac_gym.robots.base import V1_TORQUE_MODE, ControlDefaults, Robot, sample_start_within
 from drrac_gym.robots.panda.kinematics import ee_pose
 from drrac_gym.robots.panda.model import load_panda_model
 from drrac_gym.robots.panda.params import QLIM, QREADY
@@ -99,11 +99,8 @@ class PandaRobot(Robot):
         return float(np.linalg.svd(jac, compute_uv=False)[-1])
 
     def sample_start(self, rng: np.random.Generator, pose: bool) -> np.ndarray:
-        lo, hi = QLIM[:, 0] + START_LIMIT_MARGIN, QLIM[:, 1] - START_LIMIT_MARGIN
-        while True:
-            q = rng.uniform(lo, hi)
-            if self._sigma(q, pose) >= START_MIN_SIGMA:
-                return q
+        return sample_start_within(rng, QLIM, START_LIMIT_MARGIN,
+                                   lambda q: self._sigma(q, pose), START_MIN_SIGMA)
 
     def sample_goal_position(
         self, rng: np.random.Generator, unreachable_fraction: float, box: tuple[np.ndarray, np.ndarray],

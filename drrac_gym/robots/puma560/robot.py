@@ -19,7 +19,13 @@ import numpy as np
 
 from drrac_gym.control.rotations import quat_to_mat
 from drrac_gym.errors import InvalidArgumentError
-from drrac_gym.robots.base import V1_TORQUE_MODE, ControlDefaults, Outline, Robot
+from drrac_gym.robots.base import (
+    V1_TORQUE_MODE,
+    ControlDefaults,
+    Outline,
+    Robot,
+    sample_start_within,
+)
 from drrac_gym.robots.puma560.ik import ik_pose, ik_wrist_centre, within_limits
 from drrac_gym.robots.puma560.kinematics import flange_jacobian, wrist_centre, wrist_centre_jacobian
 from drrac_gym.robots.puma560.limits import (
@@ -134,11 +140,8 @@ class Puma560Robot(Robot):
         return float(np.linalg.svd(jac, compute_uv=False)[-1])
 
     def sample_start(self, rng: np.random.Generator, pose: bool) -> np.ndarray:
-        lo, hi = self.qlim[:, 0] + START_LIMIT_MARGIN, self.qlim[:, 1] - START_LIMIT_MARGIN
-        while True:
-            q = rng.uniform(lo, hi)
-            if self.start_sigma(q, pose) >= START_MIN_SIGMA:
-                return q
+        return sample_start_within(rng, self.qlim, START_LIMIT_MARGIN,
+                                   lambda q: self.start_sigma(q, pose), START_MIN_SIGMA)
 
     def sample_goal_position(
         self, rng: np.random.Generator, unreachable_fraction: float, box: tuple[np.ndarray, np.ndarray],
