@@ -163,7 +163,8 @@ class TickLoop:
         """The ticks with the NumPy law and Python physics (the compiled ``run``'s reference),
         into the records."""
         ctl, dt = self.controller, self.controller.control_period
-        ctl.gather()
+        for i in range(ctl.n_arms):  # the measurement only: σ is taken at the step's end, and
+            ctl._gather_arm(i)       # the qp's warm start carries over, as in the compiled step
         bad0 = ctl.unstable.copy()
         for k in range(self.ticks_per_step):
             out = ctl.command_batch(targets)
