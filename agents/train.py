@@ -57,6 +57,7 @@ import gymnasium as gym
 import numpy as np
 from drrac_gym.agents import HYPERPARAMS_DIR
 from drrac_gym.agents.arguments import TRAINABLE_ALGOS, add_arguments
+from drrac_gym.agents.residual import zero_action_head
 from drrac_gym.agents.demonstrations import make_demonstration_start
 
 import drrac_gym
@@ -76,8 +77,10 @@ from drrac_gym.evaluation import (
 from drrac_gym.evaluation.episode import gym_make
 from drrac_gym.wrappers import EpisodeMetrics
 
-#: rl-zoo3 keys this trainer understands besides the algorithm's own keyword arguments.
-ZOO_KEYS = ("n_timesteps", "policy", "n_envs", "normalize", "noise_type", "noise_std")
+#: rl-zoo3 keys this trainer understands besides the algorithm's own keyword arguments, and
+#: drrac-gym's own ``zero_init`` (the action head at zero: :mod:`drrac_gym.agents.residual`).
+ZOO_KEYS = ("n_timesteps", "policy", "n_envs", "normalize", "noise_type", "noise_std",
+            "zero_init")
 #: rl-zoo3 keys it does not support (they raise, instead of being silently ignored).
 UNSUPPORTED_ZOO_KEYS = ("env_wrapper", "frame_stack", "callback", "vec_env_wrapper",
                         "normalize_kwargs", "policy_delay_steps")
@@ -400,6 +403,9 @@ def train(args: argparse.Namespace) -> dict[str, Any]:
     if vec_threads is not None:
         check.positive_int("--vec-threads", vec_threads)
     _check_can_learn(algo, params, timesteps)
+    if not isinstance(params.get("zero_init", False), bool):
+        raise TrainingError(f"hyperparameter zero_init must be True or False, "
+                            f"got {params['zero_init']!r}")
 
     git = _git_commit()  # at the start: the code this run executes
     torch.set_num_threads(check.positive_int("--threads", args.threads))
@@ -419,6 +425,8 @@ def train(args: argparse.Namespace) -> dict[str, Any]:
         vec_env.close()
         raise TrainingError(f"--hyperparams: {algo.upper()} refuses them "
                             f"({' '.join(str(err).split()) or type(err).__name__})") from None
+    if params.get("zero_init", False):
+        zero_action_head(model)
     os.makedirs(args.out, exist_ok=True)
     callbacks = []
     evaluation = None

@@ -5,8 +5,8 @@ Each policy is built from an env (``GoalPolicy(env)``; any env whose unwrapped e
 positions from the observation, whose layout starts
 ``[cos q (n), sin q (n), q̇ (n), ee (p), goal (p), goal − ee (p), ...]`` with n = ``n_joints``
 and p = ``position_dim`` (σ_min, and the pose env's orientation entries, follow). It returns the action that commands its chosen target
-through the env's action mapping (``action_from_target``, vectorised): ``"absolute"`` (target box)
-or ``"goal_offset"`` mode. ``predict`` takes one observation (obs_dim,) or a batch (N, obs_dim)
+through the env's action mapping (``action_from_target``, vectorised): ``"absolute"`` (target box),
+``"goal_offset"`` or ``"projected_offset"`` mode. ``predict`` takes one observation (obs_dim,) or a batch (N, obs_dim)
 from a vector env and returns actions of shape (act_dim,) or (N, act_dim), float32, and the
 unchanged ``state`` (the policies are stateless: they re-plan from the observation every step).
 
@@ -47,6 +47,7 @@ import numpy as np
 
 from drrac_gym import validation as check
 from drrac_gym.errors import ArgumentTypeError, InvalidArgumentError
+from drrac_gym.tasks.position import PROJECTED_MARGIN
 
 __all__ = [
     "BASELINES",
@@ -60,8 +61,9 @@ __all__ = [
 ]
 
 #: Default distance (m) kept from the workspace boundary by the projected and detour policies:
-#: inside the v1 envs' ``success_tolerance`` (5 mm), so that resting there is a success.
-DEFAULT_MARGIN = 0.003
+#: inside the v1 envs' ``success_tolerance`` (5 mm), so that resting there is a success; the
+#: zero action of ``action_mode="projected_offset"`` commands the same point.
+DEFAULT_MARGIN = PROJECTED_MARGIN
 
 
 class ScriptedPolicy:
@@ -84,7 +86,8 @@ class ScriptedPolicy:
             )
         self.act_dim = int(np.prod(env.action_space.shape))
         self.action_mode = check.choice(f"the action_mode of {type(self).__name__}'s env",
-                                        base.action_mode, ("absolute", "goal_offset"))
+                                        base.action_mode,
+                                        ("absolute", "goal_offset", "projected_offset"))
         self.workspace = base.workspace
         self._base = base
         self._ee = slice(3 * self.n_joints, 3 * self.n_joints + p)
@@ -132,8 +135,11 @@ class ScriptedPolicy:
         pos = np.clip(targets, self._low[:p], self._high[:p])
         if self.action_mode == "absolute":
             action = (pos - self._center[:p]) / self._half[:p]
-        else:
+        elif self.action_mode == "goal_offset":
             action = (pos - goals) / self._scale
+        else:
+            references = [self.workspace.project_inside(g, PROJECTED_MARGIN) for g in goals]
+            action = (pos - np.asarray(references, dtype=float)) / self._scale
         if self.act_dim > p:
             action = np.hstack([action, np.broadcast_to(self._extra_action(), (len(pos),
                                                                                self.act_dim - p))])
@@ -141,10 +147,12 @@ class ScriptedPolicy:
 
     def _extra_action(self) -> np.ndarray:
         """Action components beyond the position (pose env: orientation), commanding the goal's
-        (``env.unwrapped.goal``) through the env's own ``action_from_target``."""
+        (``env.unwrapped.goal``) through the env's own ``action_from_target`` (with the position
+        of the action's reference, which every mode can command)."""
         base, p = self._base, self.position_dim
         goal = np.asarray(base.goal, dtype=float)
-        target = np.r_[np.clip(goal[:p], self._low[:p], self._high[:p]), goal[p:]]
+        reference = np.asarray(base.action_reference, dtype=float)[:p]
+        target = np.r_[np.clip(reference, self._low[:p], self._high[:p]), goal[p:]]
         return np.asarray(base.action_from_target(target), dtype=float)[p:]
 
     def __repr__(self) -> str:

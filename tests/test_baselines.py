@@ -206,3 +206,24 @@ def test_predict_fuzz_bad_observations_are_named_good_ones_give_box_actions(env,
 def test_bad_margin_is_named(env, margin, error):
     with pytest.raises(error, match="margin"):
         ProjectedGoalPolicy(env, margin=margin)
+
+
+@pytest.mark.parametrize("controller", ["darac", "drrac"])
+@pytest.mark.parametrize("env_id", ["drrac_gym/TwoLink-v1", "drrac_gym/Puma560Pose-v1"])
+def test_projected_offset_zero_action_is_the_projected_baseline(env_id, controller):
+    """In ``action_mode="projected_offset"`` the baseline's action is 0 and the episode is the
+    one it plays in the default mode, step for step."""
+    rewards = {}
+    for mode in ("absolute", "projected_offset"):
+        env = gym.make(env_id, controller=controller, action_mode=mode, max_episode_steps=15)
+        policy = ProjectedGoalPolicy(env)
+        obs, _ = env.reset(seed=3)
+        rewards[mode] = []
+        for _ in range(15):
+            action, _ = policy.predict(obs, deterministic=True)
+            if mode == "projected_offset":
+                np.testing.assert_allclose(action, 0.0, atol=1e-9)
+            obs, reward, *_ = env.step(action)
+            rewards[mode].append(reward)
+        env.close()
+    np.testing.assert_allclose(rewards["projected_offset"], rewards["absolute"], rtol=1e-6)

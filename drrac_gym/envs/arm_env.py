@@ -185,6 +185,9 @@ class ArmEnv(gym.Env):
                 "desired_goal": goal_box,
             })
         self.goal = np.zeros(task.target_size)
+        #: The episode's action reference: the goal, or the projected goal
+        #: (``action_mode="projected_offset"``; :meth:`PositionTask.reference`).
+        self.action_reference = self.goal
         self.target = np.zeros(task.target_size)
         self.optimal_distance = 0.0
         self.optimal_point = np.zeros(p)
@@ -252,6 +255,7 @@ class ArmEnv(gym.Env):
         self.controller.hold(q0)
         mujoco.mj_forward(self.model, self.data)
         self.goal = goal
+        self.action_reference = self.task.reference(goal, self.workspace)
         self.optimal_distance = self.workspace.distance(goal[: self.position_dim])
         if self.settle_window is not None:
             self.optimal_point = np.asarray(self.workspace.project(goal[: self.position_dim]),
@@ -351,7 +355,7 @@ class ArmEnv(gym.Env):
         """The action (float32) that commands the physical ``target`` (base frame, m) in the env's
         action mode. Raises ``ValueError`` if the target cannot be commanded (outside the box)."""
         target = self.task.check_target("target", target)
-        action = self.task.action_from_target(target, self.goal, self.target)
+        action = self.task.action_from_target(target, self.action_reference, self.target)
         if np.any(np.abs(action) > 1.0 + 1e-9):
             raise InvalidArgumentError(
                 f"target {target.tolist()} cannot be commanded in action_mode={self.action_mode!r}: "

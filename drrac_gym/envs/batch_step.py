@@ -53,8 +53,8 @@ def command(envs: Sequence[ArmEnv], actions: np.ndarray) -> tuple[np.ndarray, np
     if clipped.any():
         a = np.minimum(np.maximum(a, -1.0), 1.0)
     previous = _stack([env.target for env in envs]).copy()
-    goals = _stack([env.goal for env in envs])
-    for env, target in zip(envs, envs[0].task.targets_from_actions(a, goals, previous)):
+    references = _stack([env.action_reference for env in envs])
+    for env, target in zip(envs, envs[0].task.targets_from_actions(a, references, previous)):
         env.target = target
     return clipped, previous
 

@@ -41,9 +41,9 @@ COMMON_ARGUMENTS: tuple[tuple[str, str, str], ...] = (
      'clamps), `"scale"` (τ = h + s·M q̈*, the largest s <= 1 that fits) or `"qp"` (the law\'s '
      'cost over the torque box, solved exactly); see the docs page Actuator limits. Without '
      'limits (v0) the three are the same')),
-    ("action_mode", '`"absolute"`', '`"absolute"`, `"goal_offset"` or `"delta"` (see Action Space)'),
-    ("action_scale", "mode default", ('m per unit position action for `"goal_offset"` (0.3) and '
-     '`"delta"` (0.05)')),
+    ("action_mode", '`"absolute"`', '`"absolute"`, `"goal_offset"`, `"projected_offset"` or `"delta"` (see Action Space)'),
+    ("action_scale", "mode default", ('m per unit position action for `"goal_offset"` (0.3), '
+     '`"projected_offset"` (0.01) and `"delta"` (0.05)')),
     ("unreachable_fraction", "`0.5`", "share of sampled goals out of reach"),
     ("degenerate_speed_penalty", "`0.01`", "weight of the degenerate joint speed term"),
     ("target_jump_penalty", "`0.05`", "weight of the target jump term"),

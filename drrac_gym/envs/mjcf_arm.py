@@ -38,8 +38,8 @@ class MJCFArmEnv(ArmEnv, EzPickle):
     ``task="position"``: ``Box(-1, 1, (p,), float32)``, p = len(``task_axes``) (default ``"xy"``
     for an arm whose site moves in a horizontal plane, else ``"xyz"``); ``"absolute"``
     maps it onto the target box (the sampled workspace's bounding box, half-extents grown by
-    30 %, at least 0.1 m), ``"goal_offset"`` and ``"delta"`` as the other envs (0.3 m, 0.05 m
-    per unit). ``task="pose"``: (6,) — position, then a rotation vector as in
+    30 %, at least 0.1 m), ``"goal_offset"``, ``"projected_offset"`` and ``"delta"`` as the other envs (0.3 m,
+    0.01 m, 0.05 m per unit). ``task="pose"``: (6,) — position, then a rotation vector as in
     ``Puma560Pose-v0``.
 
     ## Observation Space

@@ -62,7 +62,9 @@ class PandaPositionV1Env(SettledSuccessV1, ArmEnv, EzPickle):
     ``Box(-1, 1, (3,), float32)``. ``action_mode="absolute"`` (default): the target is the
     shoulder (0, 0, 0.333) m + 1.105 · action m, a cube reaching 0.25 m past the reach (see
     ``env.unwrapped.target_low``, ``target_high``); ``"goal_offset"``: target = goal +
-    ``action_scale`` · action (default 0.3 m); ``"delta"``: target = previous target +
+    ``action_scale`` · action (default 0.3 m); ``"projected_offset"``: target = the
+    goal's nearest reachable point 3 mm inside + ``action_scale`` · action (default 0.01 m: the
+    zero action is the ``projected`` baseline); ``"delta"``: target = previous target +
     ``action_scale`` · action (default 0.05 m per step). Targets are clipped to the cube; actions
     outside [-1, 1] are clipped (``info["action_clipped"]``).
 
@@ -219,7 +221,7 @@ PANDA_ARGUMENTS = (
 POSE_ARGUMENTS = (
     ("orientation_error", '`"theta"`', ('f(θ): `"theta"` (e_o = θu, the stated gains), `"sin"`, '
                                         '`"tan_half"`, `"sin_half"`')),
-    ("rotation_scale", "mode default", ('rad per unit orientation action for `"goal_offset"` (π/4) '
+    ("rotation_scale", "mode default", ('rad per unit orientation action for `"goal_offset"` (π/4), `"projected_offset"` (0.1) '
                                         'and `"delta"` (0.1); not used by `"absolute"`')),
 )
 HISTORY = """## Version History

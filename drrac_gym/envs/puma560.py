@@ -47,6 +47,9 @@ class Puma560PositionEnv(ArmEnv, EzPickle):
     is ``1.1 * action`` m, i.e. the cube [-1.1, 1.1]³ m about the shoulder: it reaches 0.22 m
     past the outer shell (0.877 m) and covers the whole cylinder (most of it is out of reach);
     ``"goal_offset"``: target = goal + ``action_scale`` · action (default 0.3 m);
+    ``"projected_offset"`` (residual on the ``projected`` baseline): target = the goal's
+    nearest reachable point kept 3 mm inside + ``action_scale`` · action (default 0.01 m), so
+    the zero action is the ``projected`` baseline;
     ``"delta"``: target = previous target + ``action_scale`` · action (default 0.05 m per step).
     Targets are clipped to the cube; actions outside [-1, 1] are clipped (``info["action_clipped"]``).
 
@@ -142,7 +145,8 @@ class Puma560PoseEnv(ArmEnv, EzPickle):
     [-1.1, 1.1]³ m). Entries 3–5 give the target orientation as a rotation vector θu:
     ``"absolute"``: θu = π · a / max(1, ‖a‖) (a = entries 3–5, so |θ| ≤ π and every orientation
     is reachable, see ``action_from_target``); ``"goal_offset"``: target = exp(``rotation_scale`` · a)
-    ⊗ goal orientation (default π/4 rad per unit); ``"delta"``: exp(``rotation_scale`` · a) ⊗
+    ⊗ goal orientation (default π/4 rad per unit; ``"projected_offset"`` the same, 0.1 rad per
+    unit); ``"delta"``: exp(``rotation_scale`` · a) ⊗
     previous target orientation (default 0.1 rad per unit). Rotation vectors in the base frame.
 
     | Num | Action | Unit |
@@ -222,7 +226,7 @@ class Puma560PoseV1Env(SettledPoseV1, Puma560PoseEnv):
 POSE_ARGUMENTS = (
     ("orientation_error", '`"sin_half"`', ('f(θ): `"sin_half"` (unit-quaternion vector part; halves '
      'the orientation gains near θ = 0), `"sin"`, `"tan_half"`, `"theta"`')),
-    ("rotation_scale", "mode default", ('rad per unit orientation action for `"goal_offset"` (π/4) '
+    ("rotation_scale", "mode default", ('rad per unit orientation action for `"goal_offset"` (π/4), `"projected_offset"` (0.1) '
      'and `"delta"` (0.1); not used by `"absolute"`')),
 )
 V1_HISTORY = V0_HISTORY + """

@@ -33,6 +33,9 @@ class TwoLinkEnv(ArmEnv, EzPickle):
     ``Box(-1, 1, (2,), float32)``. ``action_mode="absolute"`` (default): the target tip position
     is ``1.3 * action`` m, i.e. the box [-1.3, 1.3]² m (about 40 % of it is out of reach);
     ``"goal_offset"``: target = goal + ``action_scale`` · action (default 0.3 m);
+    ``"projected_offset"`` (residual on the ``projected`` baseline): target = the goal's
+    nearest reachable point kept 3 mm inside + ``action_scale`` · action (default 0.01 m), so
+    the zero action is the ``projected`` baseline;
     ``"delta"``: target = previous target + ``action_scale`` · action (default 0.05 m per step).
     Targets are clipped to the box; actions outside [-1, 1] are clipped (``info["action_clipped"]``).
 

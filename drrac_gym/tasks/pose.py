@@ -17,7 +17,7 @@ from drrac_gym.control.rotations import (
 )
 from drrac_gym.errors import InvalidArgumentError
 from drrac_gym.robots.base import Robot
-from drrac_gym.tasks.position import PositionTask
+from drrac_gym.tasks.position import REFERENCE_MODES, PositionTask
 
 __all__ = ["PoseTask"]
 
@@ -27,14 +27,15 @@ ORIENTATION_TRIES = 20
 #: user, from which the robot accepts no goal).
 POSITION_TRIES = 100
 #: Default rad per unit orientation action ("absolute" always maps onto |θ| ≤ π).
-DEFAULT_ROTATION_SCALE = {"absolute": np.pi, "goal_offset": np.pi / 4, "delta": 0.1}
+DEFAULT_ROTATION_SCALE = {"absolute": np.pi, "goal_offset": np.pi / 4, "projected_offset": 0.1,
+                          "delta": 0.1}
 
 
 class PoseTask(PositionTask):
     """Command a target pose: the action is (6,): position entries as :class:`PositionTask`,
-    then a rotation vector. ``"absolute"``: θu = π · a / max(1, ‖a‖); ``"goal_offset"`` /
-    ``"delta"``: exp(``rotation_scale`` · a) ⊗ the goal's / previous target's orientation
-    (rotation vectors in the base frame). Goals and targets are 7 numbers
+    then a rotation vector. ``"absolute"``: θu = π · a / max(1, ‖a‖); ``"goal_offset"`` and
+    ``"projected_offset"`` / ``"delta"``: exp(``rotation_scale`` · a) ⊗ the goal's / previous
+    target's orientation (rotation vectors in the base frame). Goals and targets are 7 numbers
     [x, y, z, qw, qx, qy, qz] (the quaternion normalised, w >= 0).
     """
 
@@ -61,26 +62,26 @@ class PoseTask(PositionTask):
         x[3:] /= norm if x[3] >= 0.0 else -norm
         return x
 
-    def targets_from_actions(self, actions: np.ndarray, goals: np.ndarray, targets: np.ndarray
-                             ) -> np.ndarray:
-        position = super().targets_from_actions(actions, goals, targets)
+    def targets_from_actions(self, actions: np.ndarray, references: np.ndarray,
+                             targets: np.ndarray) -> np.ndarray:
+        position = super().targets_from_actions(actions, references, targets)
         a = actions[:, 3:]
         if self.action_mode == "absolute":
             norm = np.sqrt(row_dot(a, a))
             quat = rotvec_to_quat(np.pi * a / np.maximum(1.0, norm)[:, None])
         else:
-            ref = goals[:, 3:] if self.action_mode == "goal_offset" else targets[:, 3:]
+            ref = references[:, 3:] if self.action_mode in REFERENCE_MODES else targets[:, 3:]
             quat = quat_multiply(rotvec_to_quat(self.rotation_scale * a), ref)
         quat /= np.sqrt(row_dot(quat, quat))[:, None]
         np.negative(quat, out=quat, where=quat[:, :1] < 0.0)
         return np.concatenate([position, quat], axis=1)
 
-    def action_from_target(self, target: np.ndarray, goal: np.ndarray, previous: np.ndarray
-                           ) -> np.ndarray:
-        position = super().action_from_target(target, goal, previous)
+    def action_from_target(self, target: np.ndarray, reference: np.ndarray,
+                           previous: np.ndarray) -> np.ndarray:
+        position = super().action_from_target(target, reference, previous)
         if self.action_mode == "absolute":
             return np.r_[position, quat_to_rotvec(target[3:]) / np.pi]
-        ref = goal[3:] if self.action_mode == "goal_offset" else previous[3:]
+        ref = reference[3:] if self.action_mode in REFERENCE_MODES else previous[3:]
         rot = quat_to_rotvec(quat_multiply(target[3:], quat_conjugate(ref)))
         return np.r_[position, rot / self.rotation_scale]
 

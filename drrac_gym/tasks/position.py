@@ -10,13 +10,20 @@ from drrac_gym import validation as check
 from drrac_gym.control import PositionSpace
 from drrac_gym.robots.base import Robot
 
-__all__ = ["ACTION_MODES", "PositionTask"]
+__all__ = ["ACTION_MODES", "PROJECTED_MARGIN", "PositionTask"]
 
 #: ``"absolute"``: the action maps affinely onto the target box; ``"goal_offset"``: target =
-#: goal + scale · action; ``"delta"``: target = previous target + scale · action.
-ACTION_MODES = ("absolute", "goal_offset", "delta")
+#: goal + scale · action; ``"projected_offset"``: target = the projected goal + scale · action;
+#: ``"delta"``: target = previous target + scale · action.
+ACTION_MODES = ("absolute", "goal_offset", "projected_offset", "delta")
+#: The modes whose target is an offset from the episode's reference (:meth:`PositionTask.reference`).
+REFERENCE_MODES = ("goal_offset", "projected_offset")
 #: Default m per unit action of the relative modes.
-DEFAULT_ACTION_SCALE = {"absolute": 1.0, "goal_offset": 0.3, "delta": 0.05}
+DEFAULT_ACTION_SCALE = {"absolute": 1.0, "goal_offset": 0.3, "projected_offset": 0.01,
+                        "delta": 0.05}
+#: Distance (m) the ``"projected_offset"`` reference keeps inside the reachable set's boundary:
+#: the ``projected`` baseline's default margin, inside the v1 ``success_tolerance`` (5 mm).
+PROJECTED_MARGIN = 0.003
 
 
 class PositionTask:
@@ -27,8 +34,14 @@ class PositionTask:
         box: low and high corners (p,) of the target box [m], base frame; targets are clipped
             to it.
         action_mode: one of :data:`ACTION_MODES`.
-        action_scale: m per unit action of ``"goal_offset"`` (default 0.3) and ``"delta"``
-            (0.05); unused by ``"absolute"``.
+        action_scale: m per unit action of ``"goal_offset"`` (default 0.3),
+            ``"projected_offset"`` (0.01) and ``"delta"`` (0.05); unused by ``"absolute"``.
+
+    ``"projected_offset"`` is residual control on the ``projected`` baseline (Silver et al.
+    2018, "Residual policy learning"): the zero action commands the goal's nearest reachable
+    point kept :data:`PROJECTED_MARGIN` inside the boundary, exactly what
+    :class:`~drrac_gym.baselines.ProjectedGoalPolicy` commands, and the action moves the target
+    from there by at most ``action_scale`` per axis.
     """
 
     extra_obs_dim = 0
@@ -62,35 +75,45 @@ class PositionTask:
         """A user's goal / target / ``ee0``, checked (``ValueError`` naming ``name``)."""
         return check.finite_vector(name, value, self.target_size)
 
-    def target_from_action(self, action: np.ndarray, goal: np.ndarray, target: np.ndarray
-                           ) -> np.ndarray:
-        """The target commanded by a clipped ``action``, given the goal and previous target
-        (:meth:`targets_from_actions` for one)."""
-        return self.targets_from_actions(action[None], goal[None], target[None])[0]
+    def reference(self, goal: np.ndarray, workspace: Any) -> np.ndarray:
+        """The episode's action reference (target_size,): ``goal`` itself, or in
+        ``"projected_offset"`` mode the goal with its position replaced by
+        ``workspace.project_inside(position, PROJECTED_MARGIN)`` (m)."""
+        if self.action_mode != "projected_offset":
+            return goal
+        p = self.position_dim
+        return np.r_[workspace.project_inside(goal[:p], PROJECTED_MARGIN), goal[p:]]
 
-    def targets_from_actions(self, actions: np.ndarray, goals: np.ndarray, targets: np.ndarray
-                             ) -> np.ndarray:
+    def target_from_action(self, action: np.ndarray, reference: np.ndarray, target: np.ndarray
+                           ) -> np.ndarray:
+        """The target commanded by a clipped ``action``, given the episode's reference and the
+        previous target (:meth:`targets_from_actions` for one)."""
+        return self.targets_from_actions(action[None], reference[None], target[None])[0]
+
+    def targets_from_actions(self, actions: np.ndarray, references: np.ndarray,
+                             targets: np.ndarray) -> np.ndarray:
         """The targets (N, target_size) commanded by N clipped ``actions`` (N, action_dim), given
-        the goals and previous targets (N, target_size); each row by the same operations,
-        whatever N is."""
+        the episodes' references (:meth:`reference`) and previous targets (N, target_size); each
+        row by the same operations, whatever N is."""
         p = self.box_low.size
         a = actions[:, :p]
         if self.action_mode == "absolute":
             new = self._box_center + self._box_half * a
-        elif self.action_mode == "goal_offset":
-            new = goals[:, :p] + self.action_scale * a
+        elif self.action_mode in REFERENCE_MODES:
+            new = references[:, :p] + self.action_scale * a
         else:
             new = targets[:, :p] + self.action_scale * a
         return np.minimum(np.maximum(new, self.box_low), self.box_high)
 
-    def action_from_target(self, target: np.ndarray, goal: np.ndarray, previous: np.ndarray
-                           ) -> np.ndarray:
-        """The unclipped action that commands a checked ``target``."""
+    def action_from_target(self, target: np.ndarray, reference: np.ndarray,
+                           previous: np.ndarray) -> np.ndarray:
+        """The unclipped action that commands a checked ``target``, given the episode's
+        reference (:meth:`reference`) and the previous target."""
         p = self.box_low.size
         if self.action_mode == "absolute":
             return (target[:p] - self._box_center) / self._box_half
-        if self.action_mode == "goal_offset":
-            return (target[:p] - goal[:p]) / self.action_scale
+        if self.action_mode in REFERENCE_MODES:
+            return (target[:p] - reference[:p]) / self.action_scale
         return (target[:p] - previous[:p]) / self.action_scale
 
     def sample_goal(self, rng: np.random.Generator, robot: Robot, unreachable_fraction: float,
