@@ -14,7 +14,7 @@ from drrac_gym.evaluation import parse_env_kwargs
 from drrac_gym.sweep.driver import resolve_env_id, sweep
 from drrac_gym.sweep.publish import BEGIN, END, readme_section, ship_median_seeds, update_readme
 from drrac_gym.sweep.report import aggregate
-from drrac_gym.sweep.spec import SweepConfig, parse_seeds
+from drrac_gym.sweep.spec import SweepConfig, parse_seeds, parse_timesteps
 
 __all__ = ["add_arguments", "config_from_args", "run_cli"]
 
@@ -30,15 +30,16 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
                         help="algorithms trained: ppo, sac, td3 (default ppo)")
     parser.add_argument("--seeds", nargs="+", default=["5"], metavar="K",
                         help="training seeds: K (0 … K-1), a list, or ranges A-B (default 5)")
-    parser.add_argument("--timesteps", type=arg.positive_int, default=100_000,
-                        help="training timesteps per run (default 1e5)")
+    parser.add_argument("--timesteps", nargs="+", default=["100000"], metavar="N",
+                        help="training timesteps per run (default 1e5), then ALGO:N for an "
+                        "algorithm of its own (e.g. 40000 sac:8000)")
     parser.add_argument("--eval-episodes", type=arg.positive_int, default=100,
                         help="held-out evaluation episodes per run (default 100)")
     parser.add_argument("--eval-seed", type=arg.non_negative_int, default=100_000,
                         help="held-out episode i uses reset seed EVAL_SEED + i (default 100000)")
     parser.add_argument("--eval-freq", type=arg.frequency, default=None,
                         help="timesteps between learning-curve evaluations (0: none; default: a "
-                        "tenth of --timesteps)")
+                        "tenth of each run's timesteps)")
     parser.add_argument("--curve-episodes", type=arg.positive_int, default=None,
                         help="episodes per learning-curve evaluation: the first held-out ones "
                         "(default: 10, at most --eval-episodes)")
@@ -78,14 +79,13 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
 
 def config_from_args(args: argparse.Namespace) -> Any:
     """The :class:`~drrac_gym.sweep.spec.SweepConfig` of the parsed arguments."""
-    timesteps = args.timesteps
+    timesteps, algo_timesteps = parse_timesteps(args.timesteps)
     episodes = args.eval_episodes
     return SweepConfig(
         envs=tuple(resolve_env_id(e) for e in args.env),
         controllers=tuple(args.controller), algos=tuple(a.lower() for a in args.algo),
-        seeds=parse_seeds(args.seeds), timesteps=timesteps, eval_episodes=episodes,
-        eval_seed=args.eval_seed,
-        eval_freq=args.eval_freq if args.eval_freq is not None else max(timesteps // 10, 1),
+        seeds=parse_seeds(args.seeds), timesteps=timesteps, algo_timesteps=algo_timesteps,
+        eval_episodes=episodes, eval_seed=args.eval_seed, eval_freq=args.eval_freq,
         curve_episodes=(args.curve_episodes if args.curve_episodes is not None
                         else max(min(10, episodes), 1)),
         n_envs=args.n_envs, hyperparams=tuple(args.hyperparams),

@@ -81,7 +81,13 @@ def validate(config: SweepConfig) -> None:
         raise SweepError("nothing to run: give --algo or --baselines")
     for name in ("timesteps", "eval_episodes", "curve_episodes", "n_envs"):
         check.positive_int(f"--{name.replace('_', '-')}", getattr(config, name))
-    check.frequency("--eval-freq", config.eval_freq)
+    if config.eval_freq is not None:
+        check.frequency("--eval-freq", config.eval_freq)
+    for algo, steps in config.algo_timesteps:
+        if algo not in config.algos:
+            raise SweepError(f"--timesteps {algo}:{steps}: {algo!r} is not trained; --algo: "
+                             f"{' '.join(config.algos) or 'none'}")
+        check.positive_int(f"--timesteps {algo}", steps)
     check.non_negative_int("--eval-seed", config.eval_seed)
     if config.curve_episodes > config.eval_episodes:
         raise SweepError(f"--curve-episodes {config.curve_episodes} is more than --eval-episodes "

@@ -45,10 +45,13 @@ class SweepConfig:
         controllers: controller names (``--controller``).
         algos: trainable algorithms, lower case (``--algo``: ``ppo``, ``sac``, ``td3``).
         seeds: training seeds (``--seeds``).
-        timesteps: training timesteps per run (``--timesteps``).
+        timesteps: training timesteps per run (``--timesteps N``).
+        algo_timesteps: per algorithm, training timesteps that replace ``timesteps``
+            (``--timesteps N ALGO:N``), as ((algo, timesteps), ...).
         eval_episodes: held-out evaluation episodes E per run (``--eval-episodes``).
         eval_seed: held-out episode i starts from ``reset(seed=eval_seed + i)`` (``--eval-seed``).
-        eval_freq: timesteps between learning-curve evaluations during training (``--eval-freq``).
+        eval_freq: timesteps between learning-curve evaluations during training (``--eval-freq``;
+            None: a tenth of each run's timesteps).
         curve_episodes: episodes of each learning-curve evaluation, the first of the held-out
             seeds (``--curve-episodes``).
         n_envs: envs stepped together by PPO (the batched vector env); SAC / TD3 use one.
@@ -62,9 +65,10 @@ class SweepConfig:
     algos: tuple[str, ...] = ("ppo",)
     seeds: tuple[int, ...] = (0, 1)
     timesteps: int = 100_000
+    algo_timesteps: tuple[tuple[str, int], ...] = ()
     eval_episodes: int = 100
     eval_seed: int = 100_000
-    eval_freq: int = 10_000
+    eval_freq: int | None = 10_000
     curve_episodes: int = 10
     n_envs: int = 16
     hyperparams: tuple[str, ...] = ()
@@ -151,12 +155,15 @@ def expand(config: SweepConfig) -> list[RunSpec]:
         for controller in config.controllers:
             runs += [RunSpec(env, controller, baseline=b, **common) for b in config.baselines]
             for algo in config.algos:
+                timesteps = dict(config.algo_timesteps).get(algo, config.timesteps)
+                eval_freq = (max(timesteps // 10, 1) if config.eval_freq is None
+                             else config.eval_freq)
                 for seed in config.seeds:
                     runs.append(RunSpec(
-                        env, controller, algo=algo, seed=seed, timesteps=config.timesteps,
+                        env, controller, algo=algo, seed=seed, timesteps=timesteps,
                         n_envs=config.n_envs if algo == "ppo" else 1,
                         hyperparams=hyperparams_for(config.hyperparams, algo),
-                        eval_freq=config.eval_freq, curve_episodes=config.curve_episodes,
+                        eval_freq=eval_freq, curve_episodes=config.curve_episodes,
                         **common))
     return runs
 
@@ -187,6 +194,26 @@ def parse_seeds(values: Sequence[str]) -> tuple[int, ...]:
             raise SweepError(f"--seeds: empty range {value!r}")
         seeds += [s for s in span if s not in seeds]
     return tuple(seeds)
+
+
+def parse_timesteps(values: Sequence[str]) -> tuple[int, tuple[tuple[str, int], ...]]:
+    """``--timesteps``: the timesteps of every run (one integer; default 100000), then
+    ``ALGO:N`` entries for an algorithm's own; returns (timesteps, ((algo, N), ...))."""
+    default, own = 100_000, {}
+    for value in values:
+        head, sep, tail = value.rpartition(":")
+        try:
+            steps = int(tail)
+        except ValueError:
+            raise SweepError(f"--timesteps: expected N or ALGO:N with N an integer, "
+                             f"got {value!r}") from None
+        if steps <= 0:
+            raise SweepError(f"--timesteps: must be > 0, got {value!r}")
+        if sep:
+            own[head.lower()] = steps
+        else:
+            default = steps
+    return default, tuple(own.items())
 
 
 def read_result(path: str) -> dict[str, Any] | None:
