@@ -54,7 +54,7 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
                         "the final one or the best evaluated (best_model.zip)")
     parser.add_argument("--demo", default=None, metavar="BASELINE",
                         help="warm-start SAC / TD3 from this scripted baseline (goal, projected, "
-                        "detour): replay prefill, behaviour cloning, critic warm-up")
+                        "detour) or the oracle: replay prefill, behaviour cloning, critic warm-up")
     parser.add_argument("--demo-margin", type=arg.non_negative_float, default=None,
                         help="margin (m) of the projected / detour baseline (default: theirs)")
     parser.add_argument("--demo-episodes", type=arg.positive_int, default=200,

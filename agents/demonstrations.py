@@ -2,8 +2,10 @@
 
 ``drrac-gym train --demo detour`` runs :class:`DemonstrationStart` when training starts:
 
-1. **Replay prefill.** ``episodes`` episodes of the baseline (:data:`drrac_gym.baselines.BASELINES`)
-   with Gaussian action noise of standard deviation ``noise`` (clipped to the action box) on a
+1. **Replay prefill.** ``episodes`` episodes of the demonstrator (:data:`DEMONSTRATORS`: a
+   baseline of :data:`drrac_gym.baselines.BASELINES`, or the ``oracle`` of
+   :mod:`drrac_gym.evaluation.oracle`, which plans each episode in a twin env: its clone is a
+   policy that needs no twin, the oracle distilled) with Gaussian action noise of standard deviation ``noise`` (clipped to the action box) on a
    separate env with the training env's kwargs, reset seeds ``seed + i``. The transitions (raw
    observations and rewards, terminations apart from time-limit truncations, as SB3 stores them)
    go into the model's replay buffer, and the ``VecNormalize`` statistics, if any, are updated
@@ -33,7 +35,17 @@ from typing import Any
 import gymnasium as gym
 import numpy as np
 
-from drrac_gym.baselines import make_baseline
+from drrac_gym.baselines import BASELINES, make_baseline
+from drrac_gym.evaluation.oracle import ORACLE, OraclePolicy
+
+#: The ``--demo`` values: the scripted baselines and the oracle.
+DEMONSTRATORS = (*BASELINES, ORACLE)
+
+
+def make_demonstrator(name: str, env: Any, margin: float | None) -> Any:
+    """The policy of ``name`` (:data:`DEMONSTRATORS`) on ``env``: a baseline at ``margin`` (None:
+    its default), or the oracle (whose own search covers the margins)."""
+    return OraclePolicy(env) if name == ORACLE else make_baseline(name, env, margin)
 
 
 def rollout_demonstrations(env: Any, policy: Any, episodes: int, noise: float, seed: int,
@@ -46,9 +58,10 @@ def rollout_demonstrations(env: Any, policy: Any, episodes: int, noise: float, s
                                   ("obs", "next_obs", "action", "reward", "done", "timeout", "episode")}
     for i in range(episodes):
         obs, _ = env.reset(seed=seed + i)
-        done = False
+        done, start = False, True
         while not done:
-            action, _ = policy.predict(obs)
+            action, _ = policy.predict(obs, episode_start=np.array([start]))
+            start = False
             action = np.clip(action + noise * rng.standard_normal(action.shape), low, high)
             next_obs, reward, terminated, truncated, _ = env.step(action.astype(np.float32))
             done = terminated or truncated
@@ -183,8 +196,11 @@ def make_demonstration_start(env_id: str, env_kwargs: dict[str, Any], baseline: 
             rng = np.random.default_rng(seed)
             env = gym.make(env_id, **env_kwargs)
             try:
-                policy = make_baseline(baseline, env, margin)
-                demos = rollout_demonstrations(env, policy, episodes, noise, seed, rng)
+                policy = make_demonstrator(baseline, env, margin)
+                try:
+                    demos = rollout_demonstrations(env, policy, episodes, noise, seed, rng)
+                finally:
+                    getattr(policy, "close", lambda: None)()
             finally:
                 env.close()
             vn = self.model.get_vec_normalize_env()

@@ -58,11 +58,10 @@ import numpy as np
 from drrac_gym.agents import HYPERPARAMS_DIR
 from drrac_gym.agents.arguments import TRAINABLE_ALGOS, add_arguments
 from drrac_gym.agents.residual import zero_action_head
-from drrac_gym.agents.demonstrations import make_demonstration_start
+from drrac_gym.agents.demonstrations import DEMONSTRATORS, make_demonstration_start
 
 import drrac_gym
 from drrac_gym import validation as check
-from drrac_gym.baselines import BASELINES
 from drrac_gym.cli_types import OneLineErrorParser
 from drrac_gym.errors import DrracGymError, InvalidArgumentError, MissingExtraError
 from drrac_gym.evaluation import (
@@ -493,8 +492,9 @@ def _check_demo_args(args: argparse.Namespace, algo: str, n_envs: int) -> None:
         raise TrainingError("--demo needs a replay buffer: algorithm sac or td3")
     if n_envs != 1:
         raise TrainingError(f"--demo fills the replay buffer of one env; got --n-envs {n_envs}")
-    if args.demo not in BASELINES:
-        raise TrainingError(f"--demo: unknown baseline {args.demo!r}; allowed: {', '.join(BASELINES)}")
+    if args.demo not in DEMONSTRATORS:
+        raise TrainingError(f"--demo: unknown demonstrator {args.demo!r}; allowed: "
+                            f"{', '.join(DEMONSTRATORS)}")
     check.positive_int("--demo-episodes", args.demo_episodes)
     for name in ("bc_steps", "critic_warmup_steps", "bc_per_rollout"):
         check.non_negative_int(f"--{name.replace('_', '-')}", getattr(args, name))
