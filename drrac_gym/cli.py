@@ -95,7 +95,7 @@ def _add_evaluate(sub: argparse._SubParsersAction) -> None:
                     "default 0.003; per policy: detour:margin=0.003)")
     ev.add_argument("--reference", default=None,
                     help="reference policy of the paired differences (default: per controller, the "
-                    "best scripted baseline by mean return)")
+                    "best scripted baseline: highest mean success rate, then return)")
     ev.add_argument("--no-progress", action="store_true", help="no progress bar")
     ev.add_argument("--video", type=arg.non_negative_int, default=0, metavar="N",
                     help="also write OUT/videos/<controller>-<policy>-ep<i>.mp4 of the first N "

@@ -53,7 +53,7 @@ class EvalConfig:
     | `max_episode_steps` | `None` | step limit (None: the registered one) |
     | `algo` | `None` | SB3 algorithm of the `.zip` policies (None: read from the file) |
     | `margin` | `None` | margin (m) of the projected and detour baselines without a margin argument of their own (`detour:margin=0.003`; None: their default, 3 mm) |
-    | `reference` | `None` | reference policy of the paired differences (None: per controller, the scripted baseline of the highest mean return, else the first policy) |
+    | `reference` | `None` | reference policy of the paired differences (None: per controller, the best scripted baseline: highest mean success rate, then highest mean return; else the first policy) |
     """
 
     env_id: str = "drrac_gym/TwoLink-v0"

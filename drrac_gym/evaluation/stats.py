@@ -54,17 +54,28 @@ def _value(v: Any) -> float | None:
     return float(v)
 
 
+#: How the best scripted baseline is chosen: the highest mean of the first metric, ties broken
+#: by the next (lexicographic): the settled success rate, then the return.
+BEST_SCRIPTED_BY = ("success", "return")
+
+
 def best_scripted(rows: Sequence[dict[str, Any]], controller: str, scripted: Sequence[str]
                   ) -> str | None:
-    """The label among ``scripted`` (the scripted baselines' labels) of the highest mean return
-    under ``controller`` (the first of equal ones), or None if none of them has rows."""
-    means = {}
+    """The label among ``scripted`` (the scripted baselines' labels) that is best under
+    ``controller`` by :data:`BEST_SCRIPTED_BY`: the highest mean success rate, of equal ones the
+    highest mean return, of equal ones the first. A metric with no value on a label's rows ranks
+    it lowest on that metric. None if none of the labels has rows."""
+    keys: dict[str, tuple[float, ...]] = {}
     for label in scripted:
-        returns = [float(r["return"]) for r in rows
-                   if r["controller"] == controller and r["policy"] == label]
-        if returns:
-            means[label] = float(np.mean(returns))
-    return max(means, key=means.get) if means else None
+        mine = [r for r in rows if r["controller"] == controller and r["policy"] == label]
+        if mine:
+            keys[label] = tuple(_mean(mine, m) for m in BEST_SCRIPTED_BY)
+    return max(keys, key=keys.__getitem__) if keys else None
+
+
+def _mean(rows: Sequence[dict[str, Any]], metric: str) -> float:
+    values = [float(v) for v in (r.get(metric) for r in rows) if v is not None]
+    return float(np.mean(values)) if values else -math.inf
 
 
 def summarize(rows: Sequence[dict[str, Any]], reference: str | None = None,
@@ -76,8 +87,8 @@ def summarize(rows: Sequence[dict[str, Any]], reference: str | None = None,
     reference against it, the same statistics of the per-episode differences policy − reference
     over the episodes where both values exist (the same reset seeds). ``reference`` maps each
     controller to its reference policy: ``reference`` if given, else the best scripted baseline
-    under that controller (:func:`best_scripted` over the labels ``scripted``), else the first
-    policy.
+    under that controller (:func:`best_scripted` over the labels ``scripted``: success rate,
+    then return), else the first policy.
     """
     controllers = list(dict.fromkeys(r["controller"] for r in rows))
     policies = list(dict.fromkeys(r["policy"] for r in rows))

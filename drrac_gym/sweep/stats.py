@@ -1,6 +1,9 @@
 """Statistics of a sweep with ``rliable`` (Agarwal et al. 2021): interquartile mean (IQM), mean
-and median with stratified-bootstrap 95 % intervals, probability of improvement, and the data of
-the learning curves and performance profiles.
+and median with stratified-bootstrap 95 % intervals, probability of improvement with its tie,
+win and loss shares, and the data of the learning curves and performance profiles. The headline
+comparison, the paired difference against the best scripted baseline with its two-way
+bootstrap interval and verdict, is :mod:`drrac_gym.sweep.paired`; this module is the secondary
+statistics.
 
 Scores. A *cell* is (env, controller, policy). Each run of a cell was evaluated on the same E
 held-out episodes (reset seeds eval_seed … eval_seed + E − 1); its *score* on a metric is the
@@ -11,21 +14,31 @@ mean of that metric over those episodes (episodes where it is None left out). Me
   (``rliable.metrics.aggregate_iqm`` / ``aggregate_mean`` / ``aggregate_median`` of an
   (n_seeds × 1) score matrix: one task, the cell), with 95 % percentile intervals from
   ``rliable.library.get_interval_estimates`` (stratified bootstrap over the seeds). With one
-  seed there is no interval (None). ``ci_over = "seeds"``.
+  seed there is no interval (None). ``ci_over = "seeds"``: how much the training seed moves
+  the cell, on these fixed episodes.
 * **Scripted baselines** are deterministic: every "seed" would repeat the same run, so a cell
   has one run and one score, the mean over the E episodes; IQM, mean and median are that score.
   Its interval is the bootstrap interval of the episode mean (the E episodes resampled:
   ``get_interval_estimates`` on an (E × 1) matrix), i.e. what a different draw of held-out
   goals would change. ``ci_over = "episodes"``.
 
+  The two kinds of interval answer different questions (the seed-to-seed spread on the same
+  goals, the goal-to-goal spread of one run), so a learned interval beside a baseline interval
+  says nothing about their difference: that is the paired difference's job.
+
 Probability of improvement (``rliable.metrics.probability_of_improvement``) of a learned cell
 over a scripted baseline of the same env and controller, *paired on the episodes*: the held-out
 episodes are the tasks, the learned cell's (n_seeds × E) per-episode values against the
 baseline's (1 × E); per episode the Mann–Whitney probability that a seed does better than the
-baseline (ties count ½), averaged over the episodes. "Better" is higher for the return, lower
-for the fluctuation and self-motion metrics (:data:`HIGHER_IS_BETTER`). Its interval comes from
-rliable's stratified independent bootstrap (seeds resampled within each episode; the episodes
-are the fixed held-out set), None with one seed.
+baseline (ties count ½), averaged over the episodes. With one baseline run this is
+``win_share + tie_share / 2`` over the (seed, episode) pairs, so it is reported with those
+shares: when most pairs tie (a policy that fluctuates exactly as often as the baseline on most
+episodes), a probability below ½ can sit beside a mean difference in the learned policy's
+favour. "Better" is higher for success and return, lower for cost, fluctuation and self-motion
+(:data:`HIGHER_IS_BETTER`). Its interval comes from rliable's stratified independent bootstrap
+(seeds resampled within each episode; the episodes are fixed, so it leaves out what another
+draw of goals would change; ``ci_over = "seeds"``), None with one seed. It is descriptive: the
+verdicts come from the paired difference.
 
 The bootstrap resamples with NumPy's global generator (rliable draws from it); each call here
 seeds it with ``seed`` and restores its state afterwards, so the statistics are reproducible.
@@ -39,14 +52,16 @@ from typing import Any
 
 import numpy as np
 
-__all__ = ["AGGREGATE_METRICS", "HIGHER_IS_BETTER", "aggregate_rows", "cells",
-           "episode_matrix", "fast_improvement", "improvement_rows", "iqm_per_timestep", "learning_curve",
-           "performance_profile"]
+__all__ = ["AGGREGATE_METRICS", "HIGHER_IS_BETTER", "aggregate_rows", "baselines_of", "cells",
+           "episode_matrix", "fast_improvement", "improvement_rows", "iqm_per_timestep",
+           "learning_curve", "paired_values", "performance_profile", "shares"]
 
-#: Metrics aggregated: the evaluation return and the fluctuation / self-motion metrics.
-AGGREGATE_METRICS = ("return", "fluctuation_count", "self_motion")
-#: Direction of "better" per metric (for the probability of improvement).
-HIGHER_IS_BETTER = {"return": True, "fluctuation_count": False, "self_motion": False}
+#: Metrics aggregated: the v1 settled success (0/1 per episode), the return, the cost (the
+#: episode's degenerate joint travel, rad) and the fluctuation / self-motion metrics.
+AGGREGATE_METRICS = ("success", "return", "cost", "fluctuation_count", "self_motion")
+#: Direction of "better" per metric.
+HIGHER_IS_BETTER = {"success": True, "return": True, "cost": False, "fluctuation_count": False,
+                    "self_motion": False}
 
 
 @contextmanager
@@ -152,46 +167,73 @@ def fast_improvement(scores_x: np.ndarray, scores_y: np.ndarray) -> float:
     return float(np.mean(per_task))
 
 
+def baselines_of(by_cell: dict[tuple[str, str, str], list[dict[str, Any]]], env: str,
+                 controller: str) -> dict[str, list[dict[str, Any]]]:
+    """The scripted cells of (``env``, ``controller``) in ``by_cell`` (:func:`cells`): baseline
+    name -> its runs (one), in order."""
+    return {policy: runs for (e, c, policy), runs in by_cell.items()
+            if (e, c) == (env, controller) and runs[0]["spec"].get("algo") is None}
+
+
+def paired_values(runs: Sequence[dict[str, Any]], base: Sequence[dict[str, Any]], metric: str,
+                  ) -> tuple[np.ndarray, np.ndarray]:
+    """A learned cell's runs against a baseline's run on the episodes (reset seeds) all of them
+    have a value of ``metric`` on: the learned (n_seeds × E) and the baseline's (E,) values,
+    columns in reset-seed order (E = 0 if there are none)."""
+    _, ours = episode_matrix(runs, metric)
+    y, common = episode_matrix(base, metric, ours)
+    x, _ = episode_matrix(runs, metric, common)
+    return x, y[0] if len(y) else np.zeros(0)
+
+
+def shares(x: np.ndarray, y: np.ndarray, higher_is_better: bool) -> tuple[float, float, float]:
+    """(win, tie, loss) shares of the (seed, episode) pairs of ``x`` (n_seeds × E) against ``y``
+    (E,): the fraction where the learned value is better, equal, worse. Their sum is 1 and the
+    probability of improvement over a single baseline run is ``win + tie / 2``."""
+    diff = (x - y[None, :]) * (1.0 if higher_is_better else -1.0)
+    return float(np.mean(diff > 0)), float(np.mean(diff == 0)), float(np.mean(diff < 0))
+
+
 def improvement_rows(results: Sequence[dict[str, Any]], metrics: Sequence[str] = AGGREGATE_METRICS,
                      reps: int = 2000, seed: int = 0) -> list[dict[str, Any]]:
     """Probability of improvement of every learned cell over every scripted baseline of its env
     and controller, per metric: ``env``, ``controller``, ``policy``, ``baseline``, ``metric``,
     ``better`` (``"higher"``/``"lower"``), ``n_seeds``, ``n_episodes``, ``probability``,
-    ``ci_low``, ``ci_high``."""
-    from rliable import metrics as rl_metrics  # the 'sweep' extra
+    ``ci_low``, ``ci_high`` (its 95 % interval over the seeds, None with one seed), ``ci_over``
+    (``"seeds"`` or None) and :func:`shares` as ``win_share``, ``tie_share``, ``loss_share``."""
+    from rliable import library as rly  # the 'sweep' extra
+    from rliable import metrics as rl_metrics
 
     by_cell = cells(results)
     rows = []
     for (env, controller, policy), runs in by_cell.items():
         if runs[0]["spec"].get("algo") is None:
             continue
-        for (env_b, controller_b, baseline), base in by_cell.items():
-            if (env_b, controller_b) != (env, controller) or base[0]["spec"].get("algo"):
-                continue
+        for baseline, base in baselines_of(by_cell, env, controller).items():
             for metric in metrics:
-                _, ours = episode_matrix(runs, metric)
-                y, common = episode_matrix(base, metric, ours)
-                if not common:
+                x, y = paired_values(runs, base, metric)
+                if not y.size:
                     continue
-                x, _ = episode_matrix(runs, metric, common)
-                sign = 1.0 if HIGHER_IS_BETTER.get(metric, True) else -1.0
-                point = float(rl_metrics.probability_of_improvement(sign * x, sign * y))
+                higher = HIGHER_IS_BETTER.get(metric, True)
+                sign = 1.0 if higher else -1.0
+                point = float(rl_metrics.probability_of_improvement(sign * x, sign * y[None, :]))
                 ci = None
                 if len(runs) > 1:
                     with _seeded(seed):
-                        from rliable import library as rly  # the 'sweep' extra
-
                         _, cis = rly.get_interval_estimates(
-                            {"x": [sign * x, sign * y]},
+                            {"x": [sign * x, sign * y[None, :]]},
                             lambda a, b: np.array([fast_improvement(a, b)]), reps=reps)
                     ci = np.asarray(cis["x"], dtype=float).ravel()
+                win, tie, loss = shares(x, y, higher)
                 rows.append({"env": env, "controller": controller, "policy": policy,
                              "baseline": baseline, "metric": metric,
-                             "better": "higher" if sign > 0 else "lower",
-                             "n_seeds": len(runs), "n_episodes": len(common),
+                             "better": "higher" if higher else "lower",
+                             "n_seeds": len(runs), "n_episodes": int(y.size),
                              "probability": point,
                              "ci_low": None if ci is None else float(ci[0]),
-                             "ci_high": None if ci is None else float(ci[1])})
+                             "ci_high": None if ci is None else float(ci[1]),
+                             "ci_over": None if ci is None else "seeds",
+                             "win_share": win, "tie_share": tie, "loss_share": loss})
     return rows
 
 
