@@ -21,6 +21,7 @@ from drrac_gym.evaluation import (
 from drrac_gym.evaluation.episode import make_env
 from drrac_gym.evaluation.oracle import OraclePolicy, Plan
 from drrac_gym.evaluation.policies import POLICY_FORMS, make_policy, resolve_policy
+from drrac_gym.evaluation.stats import best_scripted
 
 SHORT = ["--episodes", "3", "--max-episode-steps", "6", "--no-progress"]
 
@@ -298,3 +299,20 @@ def test_paired_differences_are_against_the_best_scripted_baseline():
     assert [r["mean"] for r in oracle] == [1.0, 1.0]
     assert summarize(rows, "oracle", ("goal",))["reference"] == {"darac": "oracle",
                                                                  "drrac": "oracle"}
+
+
+def test_the_best_scripted_baseline_is_the_highest_success_rate_then_the_highest_return():
+    def rows(policy, successes, returns):
+        return [{"controller": "darac", "policy": policy, "episode": i, "success": s, "return": r}
+                for i, (s, r) in enumerate(zip(successes, returns, strict=True))]
+
+    high_return = rows("goal", [False, True], [-1.0, -1.0])
+    more_success = rows("detour", [True, True], [-5.0, -5.0])
+    tie = rows("projected", [True, True], [-4.0, -4.0])
+    assert best_scripted(high_return + more_success, "darac", ("goal", "detour")) == "detour"
+    assert best_scripted(high_return + more_success + tie, "darac",
+                         ("goal", "detour", "projected")) == "projected"
+    no_success = [{k: v for k, v in r.items() if k != "success"} for r in high_return]
+    assert best_scripted(no_success + more_success, "darac", ("goal", "detour")) == "detour"
+    assert best_scripted(no_success, "darac", ("goal", "detour")) == "goal"
+    assert best_scripted(no_success, "drrac", ("goal",)) is None

@@ -2,9 +2,9 @@
 (:func:`readme_section`, written between its markers by :func:`update_readme`) and each learned
 cell's median seed copied into the pretrained folder (:func:`ship_median_seeds`).
 
-Both read only the sweep's folder (``aggregate.json``, ``improvement.json``, ``runs``), so
-``drrac-gym sweep --aggregate-only --out docs/learned --readme README.md --ship agents/pretrained``
-regenerates them from the committed results.
+Both read only the sweep's folder (``aggregate.json``, ``improvement.json``, ``paired.json``,
+``runs``), so ``drrac-gym sweep --aggregate-only --out docs/learned --readme README.md --ship
+agents/pretrained`` regenerates them from the committed results.
 """
 
 from __future__ import annotations
@@ -15,37 +15,19 @@ import shutil
 from collections.abc import Sequence
 from typing import Any
 
-from tabulate import tabulate
-
 from drrac_gym.errors import InvalidArgumentError
 from drrac_gym.evaluation import summarize
 from drrac_gym.sweep.report import median_seeds, sweep_cost
 from drrac_gym.sweep.spec import env_name
 from drrac_gym.sweep.store import collect
+from drrac_gym.sweep.tables import NOTES, env_statistics
 
-__all__ = ["BEGIN", "END", "readme_section", "ship_median_seeds", "update_readme", "verdict"]
+__all__ = ["BEGIN", "END", "SHOWN", "readme_section", "ship_median_seeds", "update_readme"]
 
 BEGIN = "<!-- learned-vs-scripted:begin -->"
 END = "<!-- learned-vs-scripted:end -->"
-#: The metrics of the README's tables (the full set is in ``aggregate.md``).
-SHOWN = ("return", "fluctuation_count", "self_motion")
-COMPARED = ("return", "fluctuation_count")
-
-
-def verdict(row: dict[str, Any]) -> str:
-    """``"better"``/``"worse"`` when the 95 % interval of the probability of improvement
-    excludes 0.5 (above/below), else ``"no difference"``; with one seed (no interval)
-    ``"1 seed"``."""
-    if row["ci_low"] is None:
-        return "1 seed"
-    if row["ci_low"] > 0.5:
-        return "better"
-    return "worse" if row["ci_high"] < 0.5 else "no difference"
-
-
-def _cell(row: dict[str, Any]) -> str:
-    text = f"{row['iqm']:.3g}"
-    return text if row["ci_low"] is None else f"{text} [{row['ci_low']:.3g}, {row['ci_high']:.3g}]"
+#: The metrics of the README's tables (every metric and baseline is in ``aggregate.md``).
+SHOWN = ("success", "return", "cost", "fluctuation_count")
 
 
 def _cost(results: Sequence[dict[str, Any]]) -> str:
@@ -55,43 +37,31 @@ def _cost(results: Sequence[dict[str, Any]]) -> str:
             "(each run on one CPU).")
 
 
+def _load(out: str, name: str) -> list[dict[str, Any]]:
+    with open(os.path.join(out, name)) as f:
+        return json.load(f)
+
+
 def readme_section(out: str) -> str:
-    """The Markdown between :data:`BEGIN` and :data:`END`: per env, IQM [95 % interval] of
-    :data:`SHOWN` per controller × policy, and per learned cell its :func:`verdict` against each
-    scripted baseline on :data:`COMPARED`, with the probability of improvement."""
-    with open(os.path.join(out, "aggregate.json")) as f:
-        rows = json.load(f)
-    with open(os.path.join(out, "improvement.json")) as f:
-        improvements = json.load(f)
+    """The Markdown between :data:`BEGIN` and :data:`END`, from the sweep's ``aggregate.json``,
+    ``improvement.json`` and ``paired.json``: the notes of :mod:`~drrac_gym.sweep.tables`, the
+    cost, and per env on :data:`SHOWN` the paired differences with their generated sentences,
+    the IQM table and the probability of improvement against each learned cell's best scripted
+    baseline (:func:`~drrac_gym.sweep.tables.env_statistics`)."""
+    rows, improvements, paired = (_load(out, name) for name in
+                                  ("aggregate.json", "improvement.json", "paired.json"))
     rel = out.rstrip("/")
     lines = [BEGIN, "",
              (f"Generated from `{rel}/` by `drrac-gym sweep --aggregate-only --out {rel} --readme "
-              "README.md`; do not edit by hand. Learned cells: IQM over the training seeds of "
-              "each seed's mean over the held-out episodes, with its stratified-bootstrap 95 % "
-              "interval; scripted baselines: one deterministic run, interval over the episodes. "
-              "A learned policy is *better* or *worse* than a baseline when the 95 % interval of "
-              "the probability of improvement (paired on the held-out episodes) excludes 0.5."),
-             "", f"Cost: {_cost(collect(out))}", ""]
+              f"README.md`; do not edit by hand. Metrics shown: {', '.join(SHOWN)}; the "
+              "probability of improvement against each learned cell's best scripted baseline "
+              f"only (`{rel}/aggregate.md` has every metric and baseline)."), ""]
+    for note in NOTES:
+        lines += [note, ""]
+    lines += [f"Cost: {_cost(collect(out))}", ""]
     for env in dict.fromkeys(r["env"] for r in rows):
-        cells: dict[tuple[str, str], dict[str, Any]] = {}
-        for r in rows:
-            if r["env"] == env and r["metric"] in SHOWN:
-                cells.setdefault((r["controller"], r["policy"]), {"n": r["n_seeds"]})[
-                    r["metric"]] = _cell(r)
-        table = [(c, p, v["n"], *[v.get(m, "–") for m in SHOWN]) for (c, p), v in cells.items()]
-        lines += [f"**{env_name(env)}**", "",
-                  tabulate(table, headers=("controller", "policy", "seeds", *SHOWN),
-                           tablefmt="github", disable_numparse=True), ""]
-        pairs: dict[tuple[str, str], dict[str, str]] = {}
-        for r in improvements:
-            if r["env"] == env and r["metric"] in COMPARED:
-                pairs.setdefault((r["controller"], r["policy"]), {})[
-                    f"{r['metric']} vs {r['baseline']}"] = f"{verdict(r)} ({r['probability']:.2f})"
-        if pairs:
-            heads = list(dict.fromkeys(h for v in pairs.values() for h in v))
-            table = [(c, p, *[v.get(h, "–") for h in heads]) for (c, p), v in pairs.items()]
-            lines += [tabulate(table, headers=("controller", "learned", *heads),
-                               tablefmt="github", disable_numparse=True), ""]
+        lines += [f"### {env_name(env)}", ""]
+        lines += env_statistics(rows, improvements, paired, env, SHOWN, level=4, best_only=True)
     return "\n".join([*lines, END])
 
 

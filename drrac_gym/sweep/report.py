@@ -1,12 +1,15 @@
 """The outputs of a sweep, regenerated from its runs folder alone (:func:`aggregate`):
 ``runs.csv`` (one row per run), ``aggregate.json`` (the rows of
 :func:`~drrac_gym.sweep.stats.aggregate_rows`), ``improvement.json`` (the rows of
-:func:`~drrac_gym.sweep.stats.improvement_rows`), ``aggregate.md`` (their tables, the cost, the
-failed runs and the median seed of each learned cell) and the figures of :mod:`drrac_gym.sweep.figures`.
+:func:`~drrac_gym.sweep.stats.improvement_rows`), ``paired.json`` (the rows of
+:func:`~drrac_gym.sweep.paired.paired_rows`, the headline), ``aggregate.md`` (their tables and
+generated sentences, :mod:`drrac_gym.sweep.tables`; the cost, the failed runs and the median
+seed of each learned cell) and the figures of :mod:`drrac_gym.sweep.figures`.
 
-Nothing in ``aggregate.json``, ``improvement.json`` or the tables depends on wall time, host or
-the order the runs finished in, so a sweep gives the same files on every backend (only the cost
-line of ``aggregate.md`` and the ``wall_s`` column of ``runs.csv`` differ).
+Nothing in the JSON files or the tables depends on wall time, host or the order the runs
+finished in, and every bootstrap is seeded, so ``--aggregate-only`` writes the same files again
+byte for byte and a sweep gives the same files on every backend (only the cost line of
+``aggregate.md`` and the ``wall_s`` column of ``runs.csv`` differ).
 """
 
 from __future__ import annotations
@@ -21,6 +24,7 @@ from tabulate import tabulate
 
 from drrac_gym.errors import MissingExtraError
 from drrac_gym.sweep.figures import write_figures
+from drrac_gym.sweep.paired import paired_rows
 from drrac_gym.sweep.spec import env_name
 from drrac_gym.sweep.stats import (
     AGGREGATE_METRICS,
@@ -30,12 +34,9 @@ from drrac_gym.sweep.stats import (
     improvement_rows,
 )
 from drrac_gym.sweep.store import collect, write_runs_csv
+from drrac_gym.sweep.tables import NOTES, env_statistics
 
 __all__ = ["SweepCost", "aggregate", "markdown", "median_seeds", "sweep_cost"]
-
-
-def _interval(low: float | None, high: float | None) -> str:
-    return "" if low is None else f" [{low:.3g}, {high:.3g}]"
 
 
 class SweepCost(NamedTuple):
@@ -91,40 +92,19 @@ def median_seeds(results: Sequence[dict[str, Any]], metric: str = "return",
 
 
 def markdown(rows: Sequence[dict[str, Any]], improvements: Sequence[dict[str, Any]],
-             results: Sequence[dict[str, Any]], out: str,
+             paired: Sequence[dict[str, Any]], results: Sequence[dict[str, Any]], out: str,
              metrics: Sequence[str] = AGGREGATE_METRICS) -> str:
-    """``aggregate.md``: per env, a controller × policy table of IQM [95 % interval] per metric,
-    and the probability of improvement of each learned policy over each scripted baseline."""
-    lines = ["# Sweep results", "",
-             ("Per cell: IQM of the per-seed scores (mean over the held-out episodes) with its "
-             "stratified-bootstrap 95 % interval over the seeds; scripted baselines: one "
-             "deterministic run, interval over the episodes (rliable; see "
-             "`drrac_gym.sweep.stats`)."), ""]
+    """``aggregate.md``: the notes of :mod:`~drrac_gym.sweep.tables`, the cost, then per env
+    the paired differences with their sentences, the IQM table and the probability of
+    improvement over every scripted baseline (:func:`~drrac_gym.sweep.tables.env_statistics`),
+    and the median seeds."""
+    lines = ["# Sweep results", ""]
+    for note in NOTES:
+        lines += [note, ""]
     lines += _cost(out, results)
     for env in dict.fromkeys(r["env"] for r in rows):
         lines += [f"## {env_name(env)}", ""]
-        cell: dict[tuple[str, str], dict[str, Any]] = {}
-        for r in rows:
-            if r["env"] == env:
-                entry = cell.setdefault((r["controller"], r["policy"]), {"n": r["n_seeds"]})
-                entry[r["metric"]] = f"{r['iqm']:.4g}{_interval(r['ci_low'], r['ci_high'])}"
-        table = [(c, p, v["n"], *[v.get(m, "–") for m in metrics]) for (c, p), v in cell.items()]
-        lines += [tabulate(table, headers=("controller", "policy", "seeds", *metrics),
-                           tablefmt="github", disable_numparse=True), ""]
-        mine = [r for r in improvements if r["env"] == env]
-        if mine:
-            pairs: dict[tuple[str, str, str], dict[str, str]] = {}
-            for r in mine:
-                text = f"{r['probability']:.2f}{_interval(r['ci_low'], r['ci_high'])}"
-                pairs.setdefault((r["controller"], r["policy"], r["baseline"]), {})[
-                    r["metric"]] = text
-            heads = [f"P({m} {'higher' if m == 'return' else 'lower'})" for m in metrics]
-            table = [(c, p, b, *[v.get(m, "–") for m in metrics])
-                     for (c, p, b), v in pairs.items()]
-            lines += [("Probability of improvement over the scripted baselines, paired on the "
-                      "held-out episodes (an interval excluding 0.5 is a significant difference):"),
-                      "", tabulate(table, headers=("controller", "policy", "baseline", *heads),
-                                   tablefmt="github", disable_numparse=True), ""]
+        lines += env_statistics(rows, improvements, paired, env, metrics)
     medians = median_seeds(results)
     if medians:
         table = [(env_name(m["env"]), m["controller"], m["policy"], m["seed"], f"{m['score']:.4g}",
@@ -138,7 +118,8 @@ def markdown(rows: Sequence[dict[str, Any]], improvements: Sequence[dict[str, An
 
 
 def aggregate(out: str, reps: int = 2000, seed: int = 0, figures: bool = True) -> list[str]:
-    """Regenerate ``runs.csv``, ``aggregate.json``, ``improvement.json``, ``aggregate.md`` and
+    """Regenerate ``runs.csv``, ``aggregate.json``, ``improvement.json``, ``paired.json``,
+    ``aggregate.md`` and
     (``figures``) the PNGs in ``out`` from ``out/runs`` alone; ``reps`` bootstrap replications,
     bootstrap generator seeded with ``seed``. Returns the paths written."""
     try:  # the 'sweep' extra
@@ -148,8 +129,10 @@ def aggregate(out: str, reps: int = 2000, seed: int = 0, figures: bool = True) -
     results = collect(out)
     rows = aggregate_rows(results, reps=reps, seed=seed)
     improvements = improvement_rows(results, reps=reps, seed=seed)
+    paired = paired_rows(results, reps=reps, seed=seed)
     paths = [write_runs_csv(out, results)]
-    for name, payload in (("aggregate.json", rows), ("improvement.json", improvements)):
+    for name, payload in (("aggregate.json", rows), ("improvement.json", improvements),
+                          ("paired.json", paired)):
         path = os.path.join(out, name)
         with open(path, "w") as f:
             json.dump(payload, f, indent=1)
@@ -157,7 +140,7 @@ def aggregate(out: str, reps: int = 2000, seed: int = 0, figures: bool = True) -
         paths.append(path)
     path = os.path.join(out, "aggregate.md")
     with open(path, "w") as f:
-        f.write(markdown(rows, improvements, results, out))
+        f.write(markdown(rows, improvements, paired, results, out))
     paths.append(path)
     if figures:
         paths += write_figures(out, results, reps=reps)

@@ -14,8 +14,8 @@ from tabulate import tabulate
 
 from drrac_gym.sweep.paired import VERDICT_ORDER
 
-__all__ = ["IMPROVEMENT_NOTE", "IQM_NOTE", "PAIRED_NOTE", "improvement_table", "iqm_table",
-           "number", "paired_sentences", "paired_table"]
+__all__ = ["IMPROVEMENT_NOTE", "IQM_NOTE", "NOTES", "PAIRED_NOTE", "env_statistics",
+           "improvement_table", "iqm_table", "number", "paired_sentences", "paired_table"]
 
 PAIRED_NOTE = (
     "Per learned cell: the paired mean difference learned − best scripted baseline of the same "
@@ -89,25 +89,26 @@ def paired_table(paired: Sequence[dict[str, Any]], env: str, metrics: Sequence[s
 
 
 def _clause(r: dict[str, Any]) -> str:
-    return f"{r['metric']} {_with_interval(r['mean_difference'], r['ci_low'], r['ci_high'])}"
+    return f"Δ {r['metric']} {_with_interval(r['mean_difference'], r['ci_low'], r['ci_high'])}"
 
 
 def paired_sentences(paired: Sequence[dict[str, Any]], env: str) -> list[str]:
     """One generated sentence per learned cell of ``env``: its verdict against its baseline and
-    the differences [intervals] of :data:`~drrac_gym.sweep.paired.VERDICT_ORDER` behind it."""
+    the differences [95 % intervals] of :data:`~drrac_gym.sweep.paired.VERDICT_ORDER` behind it
+    (those before the deciding metric, whose intervals contain 0, named as no difference)."""
     lines = []
     for (controller, policy, n, baseline), mine in _cells(paired, env).items():
         shown = [mine[m] for m in VERDICT_ORDER if m in mine]
         deciding = next(iter(mine.values()))["deciding_metric"]
         head = f"- `{policy}` under {controller} ({n} seed{'s' if n != 1 else ''}) "
         if deciding is None:
-            lines.append(head + f"shows no difference from `{baseline}`: the intervals of "
-                         + " and ".join(_clause(r) for r in shown) + " contain 0.")
+            lines.append(head + f"shows no difference from `{baseline}`: "
+                         + ", ".join(_clause(r) for r in shown) + ", no interval excludes 0.")
             continue
         before = shown[:[r["metric"] for r in shown].index(deciding)]
-        text = head + f"is {mine[deciding]['verdict']} than `{baseline}` on {_clause(mine[deciding])}"
+        text = head + f"is {mine[deciding]['verdict']} than `{baseline}`: {_clause(mine[deciding])}"
         if before:
-            text += " (no difference on " + ", ".join(_clause(r) for r in before) + ")"
+            text += "; no difference in " + ", ".join(_clause(r) for r in before)
         lines.append(text + ".")
     return lines
 
@@ -127,11 +128,38 @@ def iqm_table(rows: Sequence[dict[str, Any]], env: str, metrics: Sequence[str]) 
 
 
 def improvement_table(improvements: Sequence[dict[str, Any]], env: str) -> str:
-    """The probability-of-improvement rows of ``env``, one line per learned cell × baseline ×
-    metric: the probability [95 % interval] and the win / tie / loss shares."""
+    """The probability-of-improvement rows ``improvements`` of ``env``, one line per learned
+    cell × baseline × metric: the probability [95 % interval] and the win / tie / loss shares."""
     table = [(r["controller"], r["policy"], r["baseline"], f"{r['metric']} {r['better']}",
               _with_interval(r["probability"], r["ci_low"], r["ci_high"]),
               f"{r['win_share']:.2f}", f"{r['tie_share']:.2f}", f"{r['loss_share']:.2f}")
              for r in improvements if r["env"] == env]
     return _table(table, ("controller", "learned", "baseline", "better is", "P(improvement)",
                           "won", "tied", "lost"))
+
+
+#: The notes that explain the three tables, in the order :func:`env_statistics` writes them.
+NOTES = (PAIRED_NOTE, IQM_NOTE, IMPROVEMENT_NOTE)
+
+
+def env_statistics(rows: Sequence[dict[str, Any]], improvements: Sequence[dict[str, Any]],
+                   paired: Sequence[dict[str, Any]], env: str, metrics: Sequence[str],
+                   level: int = 3, best_only: bool = False) -> list[str]:
+    """The Markdown lines of ``env``'s statistics under headings of ``level``: the paired table
+    and its sentences (if ``env`` has learned cells), the IQM table, the probability of
+    improvement (with ``best_only`` only against each cell's paired baseline), each on those of
+    ``metrics`` that ``env`` has aggregate rows of."""
+    hashes = "#" * level
+    metrics = [m for m in metrics if any(r["env"] == env and r["metric"] == m for r in rows)]
+    lines = []
+    mine = [r for r in paired if r["env"] == env and r["metric"] in metrics]
+    if mine:
+        lines += [f"{hashes} Learned − best scripted baseline", "",
+                  paired_table(mine, env, metrics), "", *paired_sentences(paired, env), ""]
+    lines += [f"{hashes} IQM across seeds", "", iqm_table(rows, env, metrics), ""]
+    best = {(r["env"], r["controller"], r["policy"], r["baseline"]) for r in paired}
+    shown = [r for r in improvements if r["env"] == env and r["metric"] in metrics and (
+        not best_only or (r["env"], r["controller"], r["policy"], r["baseline"]) in best)]
+    if shown:
+        lines += [f"{hashes} Probability of improvement", "", improvement_table(shown, env), ""]
+    return lines

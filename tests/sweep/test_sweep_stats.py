@@ -1,12 +1,14 @@
 """The sweep statistics on synthetic results with known answers: rliable's aggregates across
 seeds, the episode bootstrap of a scripted baseline, the probability of improvement (direction
-per metric), the vectorised helpers against rliable's own functions, reproducibility."""
+per metric) and its win / tie / loss shares, the vectorised helpers against rliable's own
+functions, reproducibility."""
 
 from __future__ import annotations
 
 import numpy as np
 import pytest
 from rliable import metrics
+from synthetic import result
 
 from drrac_gym.sweep.spec import hyperparams_for, parse_seeds
 from drrac_gym.sweep.stats import (
@@ -15,17 +17,8 @@ from drrac_gym.sweep.stats import (
     improvement_rows,
     iqm_per_timestep,
     learning_curve,
+    shares,
 )
-
-
-def result(policy, values, fluctuation=None, seed=0, learned=True):
-    """A stored result of ``len(values)`` held-out episodes with these returns."""
-    spec = {"env": "e", "controller": "darac", "algo": policy if learned else None,
-            "baseline": None if learned else policy, "seed": seed if learned else None}
-    fluctuation = fluctuation if fluctuation is not None else [0.0] * len(values)
-    episodes = [{"seed": 100 + i, "return": v, "fluctuation_count": f, "self_motion": 0.0}
-                for i, (v, f) in enumerate(zip(values, fluctuation, strict=True))]
-    return {"spec": spec, "status": "ok", "episodes": episodes}
 
 
 def rows_by(rows):
@@ -112,3 +105,27 @@ def test_median_seed_of_a_learned_cell():
     base = result("goal", [0.0, 0.0], learned=False) | {"folder": "g"}
     assert [(m["seed"], m["score"]) for m in median_seeds([base, *runs[:3]])] == [(2, 2.0)]
     assert [m["seed"] for m in median_seeds([base, *runs])] == [2]  # lower middle of 1, 2, 3, 4
+
+
+def test_shares_sum_to_one_and_give_the_probability_of_improvement_against_one_run():
+    rng = np.random.default_rng(4)
+    for higher in (True, False):
+        for _ in range(20):
+            x = rng.integers(0, 3, (int(rng.integers(1, 6)), 9)).astype(float)
+            y = rng.integers(0, 3, 9).astype(float)
+            win, tie, loss = shares(x, y, higher)
+            assert win + tie + loss == pytest.approx(1.0)
+            sign = 1.0 if higher else -1.0
+            assert metrics.probability_of_improvement(sign * x, sign * y[None, :]) == (
+                pytest.approx(win + tie / 2))
+
+
+def test_improvement_rows_carry_their_shares():
+    base = result("goal", [0.0, 0.0, 0.0], fluctuation=[2.0, 2.0, 2.0], learned=False)
+    runs = [result("ppo", [1.0, 0.0, -1.0], fluctuation=[1.0, 2.0, 2.0], seed=s) for s in (0, 1)]
+    rows = {r["metric"]: r for r in improvement_rows([base, *runs], reps=50)}
+    assert (rows["return"]["win_share"], rows["return"]["tie_share"]) == (1 / 3, 1 / 3)
+    assert rows["fluctuation_count"]["win_share"] == pytest.approx(1 / 3)  # lower is better
+    for r in rows.values():
+        assert r["probability"] == pytest.approx(r["win_share"] + r["tie_share"] / 2)
+        assert r["ci_over"] == "seeds"
