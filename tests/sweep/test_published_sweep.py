@@ -1,5 +1,5 @@
 """The committed sweep in ``docs/learned/``: the cells and seeds issue 17 asks for, statistics that
-its runs give again, and the README block generated from it."""
+its runs give again (``paired.json`` among them), and the README block generated from it."""
 
 from __future__ import annotations
 
@@ -11,6 +11,7 @@ import pytest
 
 from drrac_gym.sweep.publish import BEGIN, END, readme_section
 from drrac_gym.sweep.report import aggregate
+from drrac_gym.sweep.stats import AGGREGATE_METRICS
 
 ROOT = Path(__file__).resolve().parents[2]
 LEARNED = ROOT / "docs" / "learned"
@@ -24,7 +25,7 @@ CELLS = [(env, c) for env in ("drrac_gym/TwoLink-v1", "drrac_gym/Puma560Position
                                            ("detour", 1)])
 def test_every_cell_has_its_seeds_on_every_metric(env, controller, policy, seeds):
     mine = [r for r in ROWS if (r["env"], r["controller"], r["policy"]) == (env, controller, policy)]
-    assert {r["metric"] for r in mine} == {"return", "fluctuation_count", "self_motion"}
+    assert {r["metric"] for r in mine} == set(AGGREGATE_METRICS)
     assert all(r["n_seeds"] >= seeds for r in mine)
     assert all(r["ci_low"] <= r["iqm"] <= r["ci_high"] for r in mine)
 
@@ -33,7 +34,7 @@ def test_the_statistics_come_from_the_committed_runs(tmp_path):
     copy = tmp_path / "learned"
     shutil.copytree(LEARNED / "runs", copy / "runs")
     aggregate(str(copy), figures=False)
-    for name in ("aggregate.json", "improvement.json"):
+    for name in ("aggregate.json", "improvement.json", "paired.json"):
         assert json.loads((copy / name).read_text()) == json.loads((LEARNED / name).read_text())
 
 
@@ -45,12 +46,9 @@ def test_the_readme_block_is_generated_from_the_sweep(monkeypatch):
 
 
 def test_the_readme_s_summary_holds_for_the_sweep():
-    """The README's "In short": no learned cell beats `goal` on return, nor `projected` or
-    `detour` on return or fluctuation (no interval above 0.5)."""
-    from drrac_gym.sweep.publish import verdict
-
-    improvements = json.loads((LEARNED / "improvement.json").read_text())
-    compared = [r for r in improvements if r["metric"] in ("return", "fluctuation_count")
-                and (r["baseline"] != "goal" or r["metric"] == "return")]
-    assert len(compared) == 4 * 2 * 5  # 4 cells × 2 algorithms × (1 + 2 × 2) comparisons
-    assert all(verdict(r) != "better" for r in compared)
+    """The README's "In short": no learned cell is better than its best scripted baseline (the
+    cell verdict of the paired differences, success then return)."""
+    paired = json.loads((LEARNED / "paired.json").read_text())
+    verdicts = {(r["env"], r["controller"], r["policy"]): r["cell_verdict"] for r in paired}
+    assert len(verdicts) == 4 * 2  # 4 cells × 2 algorithms
+    assert "better" not in verdicts.values()

@@ -9,16 +9,10 @@ import pytest
 
 from drrac_gym.cli import main
 from drrac_gym.evaluation import EvalConfig, evaluate
-from drrac_gym.sweep.publish import BEGIN, END, readme_section, verdict
+from drrac_gym.sweep.publish import BEGIN, END, readme_section
 from drrac_gym.sweep.report import median_seeds
 from drrac_gym.sweep.store import collect
-
-
-@pytest.mark.parametrize("low, high, expected", [
-    (0.55, 0.7, "better"), (0.3, 0.45, "worse"), (0.4, 0.6, "no difference"), (None, None, "1 seed"),
-])
-def test_verdict_reads_the_interval_of_the_probability_of_improvement(low, high, expected):
-    assert verdict({"ci_low": low, "ci_high": high}) == expected
+from drrac_gym.sweep.tables import paired_sentences
 
 
 def test_readme_block_is_replaced_and_the_rest_kept(local_sweep, tmp_path):
@@ -32,10 +26,9 @@ def test_readme_block_is_replaced_and_the_rest_kept(local_sweep, tmp_path):
     assert "old" not in text and text.count(BEGIN) == 1 and text.count(END) == 1
     block = readme_section(str(out))
     assert block in text
-    improvements = json.loads((out / "improvement.json").read_text())
-    compared = [r for r in improvements if r["metric"] == "return" and r["baseline"] == "goal"]
-    assert {verdict(r) for r in compared} <= {"better", "worse", "no difference"}
-    assert all(f"{verdict(r)} ({r['probability']:.2f})" in block for r in compared)
+    paired = json.loads((out / "paired.json").read_text())
+    assert {r["policy"] for r in paired} == {"ppo"}  # the TD3 runs of the case fail
+    assert all(line in block for line in paired_sentences(paired, "drrac_gym/TwoLink-v1"))
 
 
 def test_readme_without_the_block_is_refused_with_exit_code_2(local_sweep, tmp_path, capsys):
