@@ -1,5 +1,6 @@
 """Sweeps of training runs: many seeds × envs × controllers × algorithms, locally or on Ray,
-with rliable statistics (``drrac-gym sweep``).
+compared with the best scripted baseline by paired differences, with rliable statistics as the
+secondary summaries (``drrac-gym sweep``).
 
 Every (env, controller, algorithm, seed) is one run of the ``drrac-gym train`` code (PPO on the
 batched vector env, SAC / TD3 on one env) followed by an evaluation of its final model on the
@@ -7,13 +8,16 @@ held-out reset seeds ``eval_seed … eval_seed + E − 1``; the scripted baselin
 per (env, controller) on the same seeds. Each run has its own folder under ``DIR/runs``; a
 finished run is skipped when the sweep is run again, a failed one is recorded with its error and
 run again next time. Then ``runs.csv``, ``aggregate.json``, ``improvement.json``,
-``aggregate.md`` and the figures are regenerated from the runs folder.
+``paired.json``, ``aggregate.md`` and the figures are regenerated from the runs folder.
 
 Modules, one job each: :mod:`~drrac_gym.sweep.spec` (what runs, and where its files go),
 :mod:`~drrac_gym.sweep.run` (one run, a pure function), :mod:`~drrac_gym.sweep.backends`
 (local processes, Ray), :mod:`~drrac_gym.sweep.store` (the runs folder, runs.csv),
-:mod:`~drrac_gym.sweep.stats` (rliable statistics), :mod:`~drrac_gym.sweep.figures`,
-:mod:`~drrac_gym.sweep.report` (the output files), :mod:`~drrac_gym.sweep.driver`
+:mod:`~drrac_gym.sweep.paired` (the paired differences and verdicts),
+:mod:`~drrac_gym.sweep.stats` (rliable statistics), :mod:`~drrac_gym.sweep.tables` (their
+Markdown tables and sentences), :mod:`~drrac_gym.sweep.figures`,
+:mod:`~drrac_gym.sweep.report` (the output files), :mod:`~drrac_gym.sweep.publish` (the README
+block, the shipped median seeds), :mod:`~drrac_gym.sweep.driver`
 (:func:`sweep`) and :mod:`~drrac_gym.sweep.command` (the command line). The statistics need the
 ``sweep`` extra (``rliable``; ``ray`` for the Ray backend), the runs the ``train`` extra.
 """
