@@ -65,8 +65,8 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
     parser.add_argument("--out", default="out/sweep", type=arg.output_folder,
                         help="output directory")
     parser.add_argument("--aggregate-only", action="store_true",
-                        help="only regenerate runs.csv, aggregate.json/md and the figures from "
-                        "OUT/runs")
+                        help="only regenerate runs.csv, aggregate.json/md, improvement.json, "
+                        "paired.json and the figures from OUT/runs")
     parser.add_argument("--readme", default=None, metavar="PATH",
                         help="also rewrite the Learned vs scripted block of PATH (README.md) "
                         "from the outputs")
