@@ -1,5 +1,6 @@
 # Two commands on a fresh machine: `make demo` and `make test`. Both set up .venv themselves.
 # `make test-fast` is the library tier of the tests, in a venv of its own (.venv-fast).
+# `make wheel-check` builds the release files and tests the installed wheel (`make test` runs it).
 PYTHON ?= python3
 VENV ?= .venv
 PY := $(VENV)/bin/python
@@ -13,7 +14,7 @@ export MUJOCO_GL ?= osmesa
 # The tests compare against the compiled step: a failed C build fails the install here.
 export DRRAC_GYM_REQUIRE_KERNEL ?= 1
 
-.PHONY: demo test test-fast docs bench gif system-deps clean
+.PHONY: demo test test-fast wheel-check docs bench gif system-deps clean
 
 # What an install of drrac-gym depends on (a change reinstalls).
 INSTALL_INPUTS := pyproject.toml setup.py drrac_gym/control/_tick.c drrac_gym/control/_law.h drrac_gym/control/_pool.h drrac_gym/control/_torque.h constraints.txt
@@ -51,6 +52,7 @@ demo: $(VENV)/.base
 
 test: $(VENV)/.dev system-deps
 	$(PY) -m pytest
+	$(MAKE) --no-print-directory wheel-check
 
 # The library tier (tests not marked `lab`; docs/development.md): drrac-gym with its core
 # requirements but LAB_ONLY_DEPS, and the dev extra's pytest and hypothesis; no torch, SB3, Ray,
@@ -89,6 +91,48 @@ $(FAST_VENV)/.ready: $(INSTALL_INPUTS) | $(FAST_PY)
 
 test-fast: $(FAST_VENV)/.ready
 	$(FAST_PY) -m pytest --library
+
+# The release check (docs/development.md, "Releases"): the sdist and the wheel into dist/, their
+# metadata (twine), the wheel's manylinux tag (auditwheel: the C step links libc alone, MuJoCo's
+# functions are bound at run time, so nothing is grafted into the wheel), then the wheel in a
+# fresh venv outside the checkout with its core requirements, pytest and hypothesis (no torch,
+# SB3, Ray), where `drrac-gym reproduce --quick` and the library tier run against the installed
+# package: the tests copied from the checkout (with the README, whose example a test runs, and
+# pyproject.toml, the pytest configuration), less tests/test_layers.py, which reads the
+# checkout's sources. DRRAC_GYM_REQUIRE_KERNEL (above) stops the tests if the wheel's compiled
+# step does not load.
+DIST ?= dist
+define INSTALLED_CHECK
+import os, sys, sysconfig
+import drrac_gym
+from drrac_gym.control import kernel
+site = sysconfig.get_path("platlib")
+if not drrac_gym.__file__.startswith(site + os.sep):
+    sys.exit(f"drrac_gym is imported from {drrac_gym.__file__}, not from the wheel in {site}")
+print(f"drrac-gym {drrac_gym.__version__} from {os.path.dirname(drrac_gym.__file__)}: {kernel.status()}")
+endef
+export INSTALLED_CHECK
+
+wheel-check: $(VENV)/.dev
+	rm -rf $(DIST)
+	$(PY) -m build --outdir $(DIST) .
+	$(PY) -m auditwheel show $(DIST)/*-linux_*.whl
+	$(PY) -m auditwheel repair --wheel-dir $(DIST) $(DIST)/*-linux_*.whl
+	rm $(DIST)/*-linux_*.whl
+	@if $(PY) -m zipfile -l $(DIST)/*.whl | grep -q '\.libs/'; then \
+	  echo "auditwheel grafted a shared library into the wheel: the C step must not link one"; exit 1; fi
+	$(PY) -m twine check --strict $(DIST)/*
+	set -eu; tmp=$$(mktemp -d); trap 'rm -rf "$$tmp"' EXIT; \
+	$(PYTHON) -m venv "$$tmp/venv"; \
+	"$$tmp/venv/bin/python" -m pip install --quiet --disable-pip-version-check -c constraints.txt $(DIST)/*.whl; \
+	"$$tmp/venv/bin/python" -c "$$FAST_REQUIREMENTS" > "$$tmp/requirements.txt"; \
+	"$$tmp/venv/bin/python" -m pip install --quiet --disable-pip-version-check -c constraints.txt -r "$$tmp/requirements.txt"; \
+	cp -R tests README.md pyproject.toml "$$tmp/"; \
+	cd "$$tmp"; \
+	venv/bin/python -c "$$INSTALLED_CHECK"; \
+	venv/bin/python -m pytest -p no:cacheprovider --library -q --ignore=tests/test_layers.py tests; \
+	venv/bin/drrac-gym reproduce --help > /dev/null; \
+	venv/bin/drrac-gym reproduce --quick --out reproduce
 
 # The docs site (mkdocs.yml; strict: a warning is an error) into site/.
 docs: $(VENV)/.dev

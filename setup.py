@@ -1,5 +1,6 @@
 """Builds the C step (drrac_gym/control/_tick.c with _law.h and _pool.h) against the MuJoCo headers
-of the mujoco package; the metadata is in pyproject.toml.
+of the mujoco package, and states the core requirements with MuJoCo pinned to the release of those
+headers; the rest of the metadata is in pyproject.toml.
 
 Without a C compiler (or the headers) the package still installs and runs the same control tick in
 Python (drrac_gym.control.kernel says why; the envs warn once), 3-8 times slower. The install then
@@ -13,13 +14,25 @@ import sys
 from setuptools import Extension, setup
 from setuptools.command.build_ext import build_ext
 
+try:
+    import mujoco  # the build's (pyproject.toml's build-system requires it)
+except ImportError:
+    mujoco = None
+
+#: The core requirements less MuJoCo (pyproject.toml lists ``dependencies`` as dynamic).
+REQUIREMENTS = ["gymnasium>=1.0,<2", "numpy>=1.24", "scipy>=1.10", "matplotlib>=3.7",
+                "tqdm>=4.60", "tabulate>=0.9"]
+
+
+def _mujoco_requirement() -> str:
+    """The MuJoCo release whose headers the C step is compiled against: the compiled step runs
+    with that release only (drrac_gym.control.kernel compares ``mjVERSION_HEADER`` with the loaded
+    ``mj_version()``), so a wheel pins it; without MuJoCo in the build, the oldest supported."""
+    return f"mujoco=={mujoco.__version__}" if mujoco is not None else "mujoco>=3.10"
+
 
 def _mujoco_include() -> list[str]:
-    try:
-        import mujoco
-    except ImportError:
-        return []
-    return [os.path.join(os.path.dirname(mujoco.__file__), "include")]
+    return [os.path.join(os.path.dirname(mujoco.__file__), "include")] if mujoco is not None else []
 
 
 class LoudBuildExt(build_ext):
@@ -49,6 +62,7 @@ class LoudBuildExt(build_ext):
 
 
 setup(
+    install_requires=[*REQUIREMENTS, _mujoco_requirement()],
     ext_modules=[
         Extension("drrac_gym.control._tick", ["drrac_gym/control/_tick.c"],
                   depends=["drrac_gym/control/_law.h", "drrac_gym/control/_pool.h",

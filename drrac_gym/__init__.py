@@ -10,7 +10,7 @@ from drrac_gym.gl import headless_gl_default
 
 headless_gl_default()  # MuJoCo reads MUJOCO_GL when it is first imported
 
-__version__ = "0.1.0"
+__version__ = "0.2.0"  # the one place of the version (pyproject.toml reads it)
 
 try:
     import gymnasium  # noqa: F401

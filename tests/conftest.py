@@ -7,6 +7,10 @@ extra (SB3 of ``train``): the folders and modules of :data:`LAB`, and any test m
 ``@pytest.mark.lab``. ``pytest --library`` (``make test-fast``) runs the library tier: the
 modules of :data:`LAB` are not even collected (they may import what only the lab installs), and
 the other ``lab`` tests are deselected. ``pytest`` (``make test``) runs both tiers.
+
+With ``DRRAC_GYM_REQUIRE_KERNEL`` set (the Makefile sets it), a session whose drrac_gym runs
+without its compiled step (``drrac_gym.control.kernel``) stops before any test, rather than
+skipping the compiled step's tests; unless the Python path was chosen on purpose.
 """
 
 import functools
@@ -42,6 +46,16 @@ def _in_lab(path: Path) -> bool:
 def pytest_addoption(parser: pytest.Parser) -> None:
     parser.addoption("--library", action="store_true",
                      help="the library tier only (make test-fast): no lab test is collected or run")
+
+
+def pytest_sessionstart(session: pytest.Session) -> None:
+    if os.environ.get("DRRAC_GYM_REQUIRE_KERNEL", "") in ("", "0"):
+        return
+    from drrac_gym.control import kernel  # after MUJOCO_GL is set (above)
+
+    if kernel.RUN is None and not kernel.REASON.startswith(kernel.PURE_PYTHON_VARIABLE):
+        pytest.exit(f"DRRAC_GYM_REQUIRE_KERNEL is set, but {kernel.status()}",
+                    returncode=pytest.ExitCode.USAGE_ERROR)
 
 
 def pytest_ignore_collect(collection_path: Path, config: pytest.Config) -> bool | None:
