@@ -92,46 +92,61 @@ $(FAST_VENV)/.ready: $(INSTALL_INPUTS) | $(FAST_PY)
 test-fast: $(FAST_VENV)/.ready
 	$(FAST_PY) -m pytest --library
 
-# The release check (docs/development.md, "Releases"): the sdist and the wheel into dist/, their
-# metadata (twine), the wheel's manylinux tag (auditwheel: the C step links libc alone, MuJoCo's
-# functions are bound at run time, so nothing is grafted into the wheel), then the wheel in a
-# fresh venv outside the checkout with its core requirements, pytest and hypothesis (no torch,
-# SB3, Ray), where `drrac-gym reproduce --quick` and the library tier run against the installed
-# package: the tests copied from the checkout (with the README, whose example a test runs, and
-# pyproject.toml, the pytest configuration), less tests/test_layers.py, which reads the
-# checkout's sources. DRRAC_GYM_REQUIRE_KERNEL (above) stops the tests if the wheel's compiled
-# step does not load.
+# The release check (docs/development.md, "Releases"), the last step of `make test`:
+# 1. the sdist and, built from it, the wheel into dist/ (DRRAC_GYM_REQUIRE_KERNEL, above: the C
+#    step must build);
+# 2. the wheel's manylinux tag where the toolchain allows it (auditwheel, with the venv's
+#    patchelf); else auditwheel says why and the wheel keeps its linux tag. The C step links libc
+#    alone (MuJoCo's functions are bound at run time): nothing may be grafted into the wheel;
+# 3. both files' metadata (twine);
+# 4. the wheel in a fresh venv in a temporary folder outside the checkout, with its core
+#    requirements, pytest and hypothesis (no torch, SB3, Ray), and from the sdist the tests, the
+#    README (whose example a test runs) and pyproject.toml (pytest's configuration), no package
+#    sources. There INSTALLED_CHECK stops it if drrac_gym is imported from elsewhere than the
+#    venv, or the wheel lacks the lab's data; then the library tier (less tests/test_layers.py,
+#    which reads the checkout's sources; DRRAC_GYM_REQUIRE_KERNEL stops it if the wheel's
+#    compiled step does not load) and `drrac-gym reproduce --quick` run against the wheel.
 DIST ?= dist
 define INSTALLED_CHECK
 import os, sys, sysconfig
+from pathlib import Path
 import drrac_gym
 from drrac_gym.control import kernel
 site = sysconfig.get_path("platlib")
 if not drrac_gym.__file__.startswith(site + os.sep):
     sys.exit(f"drrac_gym is imported from {drrac_gym.__file__}, not from the wheel in {site}")
-print(f"drrac-gym {drrac_gym.__version__} from {os.path.dirname(drrac_gym.__file__)}: {kernel.status()}")
+agents = Path(drrac_gym.__file__).parent / "agents"
+for data in ("hyperparams/*.yml", "pretrained/*.zip", "pretrained/*.json", "pretrained/*.pkl"):
+    if not list(agents.glob(data)):
+        sys.exit(f"the wheel has no drrac_gym/agents/{data}")
+print(f"drrac-gym {drrac_gym.__version__} in {site}: {kernel.status()}")
 endef
 export INSTALLED_CHECK
+LINUX_WHEEL = $(DIST)/*-linux_*.whl
+WHEEL_VENV_INSTALL := venv/bin/python -m pip install --quiet --disable-pip-version-check \
+  -c constraints.txt
 
 wheel-check: $(VENV)/.dev
 	rm -rf $(DIST)
 	$(PY) -m build --outdir $(DIST) .
-	$(PY) -m auditwheel show $(DIST)/*-linux_*.whl
-	$(PY) -m auditwheel repair --wheel-dir $(DIST) $(DIST)/*-linux_*.whl
-	rm $(DIST)/*-linux_*.whl
+	$(PY) -m auditwheel show $(LINUX_WHEEL)
+	if PATH="$(abspath $(VENV))/bin:$$PATH" \
+	  $(PY) -m auditwheel repair --wheel-dir $(DIST) $(LINUX_WHEEL); then rm $(LINUX_WHEEL); \
+	else echo "drrac-gym: no manylinux tag (auditwheel, above): the wheel keeps its linux tag"; fi
 	@if $(PY) -m zipfile -l $(DIST)/*.whl | grep -q '\.libs/'; then \
 	  echo "auditwheel grafted a shared library into the wheel: the C step must not link one"; exit 1; fi
 	$(PY) -m twine check --strict $(DIST)/*
-	set -eu; tmp=$$(mktemp -d); trap 'rm -rf "$$tmp"' EXIT; \
-	$(PYTHON) -m venv "$$tmp/venv"; \
-	"$$tmp/venv/bin/python" -m pip install --quiet --disable-pip-version-check -c constraints.txt $(DIST)/*.whl; \
-	"$$tmp/venv/bin/python" -c "$$FAST_REQUIREMENTS" > "$$tmp/requirements.txt"; \
-	"$$tmp/venv/bin/python" -m pip install --quiet --disable-pip-version-check -c constraints.txt -r "$$tmp/requirements.txt"; \
-	cp -R tests README.md pyproject.toml "$$tmp/"; \
+	set -eu; unset PYTHONPATH; tmp=$$(mktemp -d); trap 'rm -rf "$$tmp"' EXIT; \
+	cp constraints.txt $(DIST)/*.whl "$$tmp/"; \
+	tar -xzf $(DIST)/*.tar.gz -C "$$tmp" --strip-components=1 \
+	  --wildcards '*/tests/*' '*/README.md' '*/pyproject.toml'; \
 	cd "$$tmp"; \
+	$(PYTHON) -m venv venv; \
+	$(WHEEL_VENV_INSTALL) ./*.whl; \
+	venv/bin/python -c "$$FAST_REQUIREMENTS" > requirements.txt; \
+	$(WHEEL_VENV_INSTALL) -r requirements.txt; \
 	venv/bin/python -c "$$INSTALLED_CHECK"; \
 	venv/bin/python -m pytest -p no:cacheprovider --library -q --ignore=tests/test_layers.py tests; \
-	venv/bin/drrac-gym reproduce --help > /dev/null; \
 	venv/bin/drrac-gym reproduce --quick --out reproduce
 
 # The docs site (mkdocs.yml; strict: a warning is an error) into site/.
