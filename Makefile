@@ -1,5 +1,6 @@
 # Two commands on a fresh machine: `make demo` and `make test`. Both set up .venv themselves.
 # `make test-fast` is the library tier of the tests, in a venv of its own (.venv-fast).
+# `make wheel-check` builds the release files and tests the installed wheel (`make test` runs it).
 PYTHON ?= python3
 VENV ?= .venv
 PY := $(VENV)/bin/python
@@ -13,7 +14,7 @@ export MUJOCO_GL ?= osmesa
 # The tests compare against the compiled step: a failed C build fails the install here.
 export DRRAC_GYM_REQUIRE_KERNEL ?= 1
 
-.PHONY: demo test test-fast docs bench gif system-deps clean
+.PHONY: demo test test-fast wheel-check docs bench gif system-deps clean
 
 # What an install of drrac-gym depends on (a change reinstalls).
 INSTALL_INPUTS := pyproject.toml setup.py drrac_gym/control/_tick.c drrac_gym/control/_law.h drrac_gym/control/_pool.h drrac_gym/control/_torque.h constraints.txt
@@ -51,6 +52,7 @@ demo: $(VENV)/.base
 
 test: $(VENV)/.dev system-deps
 	$(PY) -m pytest
+	$(MAKE) --no-print-directory wheel-check
 
 # The library tier (tests not marked `lab`; docs/development.md): drrac-gym with its core
 # requirements but LAB_ONLY_DEPS, and the dev extra's pytest and hypothesis; no torch, SB3, Ray,
@@ -89,6 +91,63 @@ $(FAST_VENV)/.ready: $(INSTALL_INPUTS) | $(FAST_PY)
 
 test-fast: $(FAST_VENV)/.ready
 	$(FAST_PY) -m pytest --library
+
+# The release check (docs/development.md, "Releases"), the last step of `make test`:
+# 1. the sdist and, built from it, the wheel into dist/ (DRRAC_GYM_REQUIRE_KERNEL, above: the C
+#    step must build);
+# 2. the wheel's manylinux tag where the toolchain allows it (auditwheel, with the venv's
+#    patchelf); else auditwheel says why and the wheel keeps its linux tag. The C step links libc
+#    alone (MuJoCo's functions are bound at run time): nothing may be grafted into the wheel;
+# 3. both files' metadata (twine);
+# 4. the wheel in a fresh venv in a temporary folder outside the checkout, with its core
+#    requirements, pytest and hypothesis (no torch, SB3, Ray), and from the sdist the tests, the
+#    README (whose example a test runs) and pyproject.toml (pytest's configuration), no package
+#    sources. There INSTALLED_CHECK stops it if drrac_gym is imported from elsewhere than the
+#    venv, or the wheel lacks the lab's data; then the library tier (less tests/test_layers.py,
+#    which reads the checkout's sources; DRRAC_GYM_REQUIRE_KERNEL stops it if the wheel's
+#    compiled step does not load) and `drrac-gym reproduce --quick` run against the wheel.
+DIST ?= dist
+define INSTALLED_CHECK
+import os, sys, sysconfig
+from pathlib import Path
+import drrac_gym
+from drrac_gym.control import kernel
+site = sysconfig.get_path("platlib")
+if not drrac_gym.__file__.startswith(site + os.sep):
+    sys.exit(f"drrac_gym is imported from {drrac_gym.__file__}, not from the wheel in {site}")
+agents = Path(drrac_gym.__file__).parent / "agents"
+for data in ("hyperparams/*.yml", "pretrained/*.zip", "pretrained/*.json", "pretrained/*.pkl"):
+    if not list(agents.glob(data)):
+        sys.exit(f"the wheel has no drrac_gym/agents/{data}")
+print(f"drrac-gym {drrac_gym.__version__} in {site}: {kernel.status()}")
+endef
+export INSTALLED_CHECK
+LINUX_WHEEL = $(DIST)/*-linux_*.whl
+WHEEL_VENV_INSTALL := venv/bin/python -m pip install --quiet --disable-pip-version-check \
+  -c constraints.txt
+
+wheel-check: $(VENV)/.dev
+	rm -rf $(DIST)
+	$(PY) -m build --outdir $(DIST) .
+	$(PY) -m auditwheel show $(LINUX_WHEEL)
+	if PATH="$(abspath $(VENV))/bin:$$PATH" \
+	  $(PY) -m auditwheel repair --wheel-dir $(DIST) $(LINUX_WHEEL); then rm $(LINUX_WHEEL); \
+	else echo "drrac-gym: no manylinux tag (auditwheel, above): the wheel keeps its linux tag"; fi
+	@if $(PY) -m zipfile -l $(DIST)/*.whl | grep -q '\.libs/'; then \
+	  echo "auditwheel grafted a shared library into the wheel: the C step must not link one"; exit 1; fi
+	$(PY) -m twine check --strict $(DIST)/*
+	set -eu; unset PYTHONPATH; tmp=$$(mktemp -d); trap 'rm -rf "$$tmp"' EXIT; \
+	cp constraints.txt $(DIST)/*.whl "$$tmp/"; \
+	tar -xzf $(DIST)/*.tar.gz -C "$$tmp" --strip-components=1 \
+	  --wildcards '*/tests/*' '*/README.md' '*/pyproject.toml'; \
+	cd "$$tmp"; \
+	$(PYTHON) -m venv venv; \
+	$(WHEEL_VENV_INSTALL) ./*.whl; \
+	venv/bin/python -c "$$FAST_REQUIREMENTS" > requirements.txt; \
+	$(WHEEL_VENV_INSTALL) -r requirements.txt; \
+	venv/bin/python -c "$$INSTALLED_CHECK"; \
+	venv/bin/python -m pytest -p no:cacheprovider --library -q --ignore=tests/test_layers.py tests; \
+	venv/bin/drrac-gym reproduce --quick --out reproduce
 
 # The docs site (mkdocs.yml; strict: a warning is an error) into site/.
 docs: $(VENV)/.dev
