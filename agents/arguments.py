@@ -63,6 +63,9 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
                         help="std of the Gaussian noise on the demonstrated actions (default 0.1)")
     parser.add_argument("--demo-seed", type=arg.non_negative_int, default=1_000_000,
                         help="demonstration episode i uses reset seed DEMO_SEED + i")
+    parser.add_argument("--demo-cache", default=None, metavar="DIR",
+                        help="keep the demonstrations in DIR and reuse them in runs with the same "
+                        "demonstration arguments (default: none)")
     parser.add_argument("--bc-steps", type=arg.non_negative_int, default=3000,
                         help="behaviour-cloning minibatches of the actor (default 3000)")
     parser.add_argument("--critic-warmup-steps", type=arg.non_negative_int, default=3000,

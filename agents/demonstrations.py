@@ -4,8 +4,9 @@
 
 1. **Replay prefill.** ``episodes`` episodes of the demonstrator (:data:`DEMONSTRATORS`: a
    baseline of :data:`drrac_gym.baselines.BASELINES`, or the ``oracle`` of
-   :mod:`drrac_gym.evaluation.oracle`, which plans each episode in a twin env: its clone is a
-   policy that needs no twin, the oracle distilled) with Gaussian action noise of standard deviation ``noise`` (clipped to the action box) on a
+   :mod:`drrac_gym.evaluation.oracle` with the benchmark's order, success then return, which
+   plans each episode in a twin env: its clone is a policy that needs no twin, the oracle
+   distilled) with Gaussian action noise of standard deviation ``noise`` (clipped to the action box) on a
    separate env with the training env's kwargs, reset seeds ``seed + i``. The transitions (raw
    observations and rewards, terminations apart from time-limit truncations, as SB3 stores them)
    go into the model's replay buffer, and the ``VecNormalize`` statistics, if any, are updated
@@ -28,6 +29,9 @@ ordinary transitions (until it is full).
 
 from __future__ import annotations
 
+import hashlib
+import json
+import os
 from collections.abc import Iterator
 from contextlib import contextmanager
 from typing import Any
@@ -45,7 +49,9 @@ DEMONSTRATORS = (*BASELINES, ORACLE)
 def make_demonstrator(name: str, env: Any, margin: float | None) -> Any:
     """The policy of ``name`` (:data:`DEMONSTRATORS`) on ``env``: a baseline at ``margin`` (None:
     its default), or the oracle (whose own search covers the margins)."""
-    return OraclePolicy(env) if name == ORACLE else make_baseline(name, env, margin)
+    if name == ORACLE:
+        return OraclePolicy(env, objective="success")
+    return make_baseline(name, env, margin)
 
 
 def rollout_demonstrations(env: Any, policy: Any, episodes: int, noise: float, seed: int,
@@ -183,26 +189,55 @@ class BehaviourCloning:
             polyak_update(self.model.actor.parameters(), self.model.actor_target.parameters(), 1.0)
 
 
+def demonstrations(env_id: str, env_kwargs: dict[str, Any], name: str, margin: float | None,
+                   episodes: int, noise: float, seed: int, cache: str | None = None
+                   ) -> dict[str, np.ndarray]:
+    """:func:`rollout_demonstrations` of demonstrator ``name`` on a new env, its noise drawn
+    from a generator seeded with ``seed``. With ``cache`` (a folder), the arrays are read from
+    ``cache/<digest>.npz`` if a run with the same arguments and package version wrote them, else
+    computed and written there (atomically): the training runs of a sweep that differ only in
+    their seed share one set (the oracle's take seconds an episode)."""
+    import drrac_gym
+
+    key = json.dumps([env_id, env_kwargs, name, margin, episodes, noise, seed,
+                      drrac_gym.__version__], sort_keys=True, default=repr)
+    path = None if cache is None else os.path.join(
+        cache, hashlib.sha256(key.encode()).hexdigest()[:20] + ".npz")
+    if path is not None and os.path.exists(path):
+        with np.load(path) as stored:
+            return {k: stored[k] for k in stored.files}
+    env = gym.make(env_id, **env_kwargs)
+    try:
+        policy = make_demonstrator(name, env, margin)
+        try:
+            demos = rollout_demonstrations(env, policy, episodes, noise, seed,
+                                           np.random.default_rng(seed))
+        finally:
+            getattr(policy, "close", lambda: None)()
+    finally:
+        env.close()
+    if path is not None:
+        os.makedirs(cache, exist_ok=True)
+        partial = f"{path}.{os.getpid()}.tmp.npz"
+        np.savez(partial, **demos)
+        os.replace(partial, path)
+    return demos
+
+
 def make_demonstration_start(env_id: str, env_kwargs: dict[str, Any], baseline: str, *,
                              margin: float | None, episodes: int, noise: float, bc_steps: int,
-                             critic_steps: int, bc_per_rollout: int, seed: int):
+                             critic_steps: int, bc_per_rollout: int, seed: int,
+                             cache: str | None = None):
     """The SB3 callback that runs steps 1–3 of the module docstring when training starts and,
     with ``bc_per_rollout`` > 0, that many Q-filtered cloning steps after every rollout (before
-    the algorithm's own gradient steps)."""
+    the algorithm's own gradient steps); ``cache``: see :func:`demonstrations`."""
     from stable_baselines3.common.callbacks import BaseCallback  # the 'train' extra
 
     class DemonstrationStart(BaseCallback):
         def _on_training_start(self) -> None:
-            rng = np.random.default_rng(seed)
-            env = gym.make(env_id, **env_kwargs)
-            try:
-                policy = make_demonstrator(baseline, env, margin)
-                try:
-                    demos = rollout_demonstrations(env, policy, episodes, noise, seed, rng)
-                finally:
-                    getattr(policy, "close", lambda: None)()
-            finally:
-                env.close()
+            demos = demonstrations(env_id, env_kwargs, baseline, margin, episodes, noise, seed,
+                                   cache)
+            rng = np.random.default_rng(seed + 1)
             vn = self.model.get_vec_normalize_env()
             if vn is not None:
                 update_normalization(vn, demos)

@@ -437,7 +437,7 @@ def train(args: argparse.Namespace) -> dict[str, Any]:
         callbacks.insert(0, make_demonstration_start(
             args.env, env_kwargs, args.demo, margin=args.demo_margin, episodes=args.demo_episodes,
             noise=args.demo_noise, bc_steps=args.bc_steps, critic_steps=args.critic_warmup_steps,
-            bc_per_rollout=args.bc_per_rollout, seed=args.demo_seed))
+            bc_per_rollout=args.bc_per_rollout, seed=args.demo_seed, cache=args.demo_cache))
     if args.checkpoint_freq > 0:
         callbacks.append(CheckpointCallback(
             max(args.checkpoint_freq // n_envs, 1), os.path.join(args.out, "checkpoints"),

@@ -287,6 +287,27 @@ def test_the_oracle_is_never_below_a_scripted_baseline():
     assert searched[Plan("detour", 0.01)] == by_episode[0]["detour:margin=0.01"]
 
 
+def test_the_success_oracle_plays_the_best_return_among_its_successful_plans():
+    env = make_env("drrac_gym/TwoLink-v1", {}, "darac", None)
+    by_return, by_success = OraclePolicy(env), OraclePolicy(env, objective="success")
+    for seed in range(5000, 5004):
+        obs, _ = env.reset(seed=seed)
+        for oracle in (by_return, by_success):
+            oracle.predict(obs, episode_start=np.array([True]))
+        assert by_success.returns == by_return.returns  # the same search
+        assert by_return.plan == by_return.plans[int(np.argmax(by_return.returns))]
+        won = [r for r, ok in zip(by_success.returns, by_success.successes) if ok] or \
+            by_success.returns
+        chosen = by_success.plans.index(by_success.plan)
+        assert by_success.returns[chosen] == max(won)
+        assert by_success.successes[chosen] == any(by_success.successes)
+    for oracle in (by_return, by_success):
+        oracle.close()
+    with pytest.raises(ValueError, match="objective"):
+        OraclePolicy(env, objective="speed")
+    env.close()
+
+
 def test_paired_differences_are_against_the_best_scripted_baseline():
     rows = [{"controller": c, "policy": p, "episode": i, "return": r}
             for c, best in (("darac", "detour"), ("drrac", "goal"))

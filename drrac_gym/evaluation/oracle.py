@@ -31,11 +31,13 @@ import numpy as np
 from drrac_gym.baselines import DEFAULT_MARGIN, ScriptedPolicy, make_baseline
 from drrac_gym.errors import EvaluationError
 
-__all__ = ["GRID_MARGINS", "GRID_SPEEDS", "ORACLE", "VIA_DEPTH", "VIA_RADIUS", "OraclePolicy",
+__all__ = ["GRID_MARGINS", "GRID_SPEEDS", "OBJECTIVES", "ORACLE", "VIA_DEPTH", "VIA_RADIUS", "OraclePolicy",
            "Plan", "PlanPolicy", "candidate_plans"]
 
 #: The oracle's name as a ``--policy`` value.
 ORACLE = "oracle"
+#: What the oracle's search maximises (:class:`OraclePolicy`).
+OBJECTIVES = ("return", "success")
 #: Margins (m) and target speed limits (m/s; None: none) of the oracle's grid.
 GRID_MARGINS = (0.001, 0.003, 0.005)
 GRID_SPEEDS = (None, 0.5)
@@ -114,24 +116,36 @@ def _time_limit(env: Any) -> int | None:
     return None
 
 
-def _episode_return(env: Any, policy: Any, options: dict[str, Any]) -> float:
+def _episode_score(env: Any, policy: Any, options: dict[str, Any]) -> tuple[bool, float]:
+    """(whether the episode ended a success, its return)."""
     obs, _ = env.reset(options=options)
     start, total = True, 0.0
     while True:
         action, _ = policy.predict(obs, episode_start=np.array([start]))
         start = False
-        obs, reward, terminated, truncated, _ = env.step(action)
+        obs, reward, terminated, truncated, info = env.step(action)
         total += float(reward)
         if terminated or truncated:
-            return total
+            return bool(info.get("is_success", False)), total
 
 
 class OraclePolicy:
     """The oracle of the module docstring for ``env`` (a single env made by ``gym.make``, so
     that its spec rebuilds it), with the evaluation's baselines ``scripted`` ((name, margin)
-    pairs) in its search. :attr:`returns` holds the last search's return of each plan."""
+    pairs) in its search. :attr:`returns` and :attr:`successes` hold the last search's return
+    of each plan and whether its episode ended a success.
 
-    def __init__(self, env: Any, scripted: Sequence[tuple[str, float | None]] = ()) -> None:
+    ``objective``: ``"return"`` plays the plan of the highest return; ``"success"`` the plan of
+    the highest return among those whose episode ends a success (:data:`OBJECTIVES`; if none
+    does, the highest return), the benchmark's own order (success, then return): the oracle
+    ``drrac-gym train --demo oracle`` clones."""
+
+    def __init__(self, env: Any, scripted: Sequence[tuple[str, float | None]] = (),
+                 objective: str = "return") -> None:
+        if objective not in OBJECTIVES:
+            raise ValueError(f"objective: expected one of {', '.join(OBJECTIVES)}, "
+                             f"got {objective!r}")
+        self.objective = objective
         spec, limit = env.unwrapped.spec, _time_limit(env)
         if spec is None or limit is None:
             raise EvaluationError("the oracle needs an env made by gym.make with a time limit "
@@ -142,6 +156,7 @@ class OraclePolicy:
         self.policies = [PlanPolicy(self.twin, plan) for plan in self.plans]
         self.observation_space, self.action_space = env.observation_space, env.action_space
         self.returns: list[float] = []
+        self.successes: list[bool] = []
         self._playing: PlanPolicy | None = None
         self._mine = [PlanPolicy(env, plan) for plan in self.plans]
 
@@ -153,8 +168,11 @@ class OraclePolicy:
             base = self.env.unwrapped
             options = {"q0": base.data.qpos.copy(), "qd0": base.data.qvel.copy(),
                        "goal": base.goal.copy()}
-            self.returns = [_episode_return(self.twin, p, options) for p in self.policies]
-            self._playing = self._mine[int(np.argmax(self.returns))]
+            scores = [_episode_score(self.twin, p, options) for p in self.policies]
+            self.successes = [ok for ok, _ in scores]
+            self.returns = [total for _, total in scores]
+            keys = scores if self.objective == "success" else self.returns
+            self._playing = self._mine[max(range(len(keys)), key=keys.__getitem__)]
             episode_start = np.array([True])
         return self._playing.predict(observation, state, episode_start, deterministic)
 

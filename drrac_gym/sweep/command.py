@@ -49,6 +49,9 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
     parser.add_argument("--hyperparams", nargs="*", default=[], metavar="K=V",
                         help="override the yml entries: K=V for every algorithm, ALGO:K=V for one "
                         "(e.g. ppo:n_steps=256)")
+    parser.add_argument("--train-args", nargs="*", default=[], metavar="ARGS",
+                        help="more drrac-gym train arguments, one string: for every algorithm, or "
+                        "ALGO:ARGS for one (e.g. 'sac:--demo oracle --demo-episodes 150')")
     parser.add_argument("--env-kwargs", nargs="*", default=[], metavar="K=V",
                         help="env constructor kwargs of training and evaluation (Python literals)")
     parser.add_argument("--baselines", nargs="*", default=["goal", "projected", "detour"],
@@ -89,6 +92,7 @@ def config_from_args(args: argparse.Namespace) -> Any:
         curve_episodes=(args.curve_episodes if args.curve_episodes is not None
                         else max(min(10, episodes), 1)),
         n_envs=args.n_envs, hyperparams=tuple(args.hyperparams),
+        train_args=tuple(args.train_args),
         env_kwargs=parse_env_kwargs(args.env_kwargs), baselines=tuple(args.baselines))
 
 

@@ -21,6 +21,7 @@ from drrac_gym.errors import MissingExtraError
 from drrac_gym.evaluation import EvaluationError, parse_env_kwargs
 from drrac_gym.sweep.backends import BACKENDS, require_ray, run_local, run_ray
 from drrac_gym.sweep.report import aggregate
+from drrac_gym.sweep.run import train_parser
 from drrac_gym.sweep.spec import (
     RunSpec,
     SweepConfig,
@@ -30,6 +31,7 @@ from drrac_gym.sweep.spec import (
     hyperparams_for,
     read_result,
     result_path,
+    train_args_for,
 )
 from drrac_gym.sweep.store import store_payload
 
@@ -97,6 +99,8 @@ def validate(config: SweepConfig) -> None:
         if sep and head.isidentifier() and "=" not in head and head.lower() not in TRAINABLE_ALGOS:
             raise SweepError(f"--hyperparams {item!r}: unknown algorithm {head!r}; allowed: "
                              f"{', '.join(TRAINABLE_ALGOS)}")
+    for algo in config.algos:
+        train_parser().parse_args(list(train_args_for(config.train_args, algo)))
     for env in config.envs:
         for algo in config.algos:
             try:

@@ -25,23 +25,34 @@ from typing import Any
 from drrac_gym.agents.arguments import add_arguments
 from drrac_gym.agents.train import train
 from drrac_gym.evaluation import EvalConfig, evaluate
-from drrac_gym.sweep.spec import RunSpec
+from drrac_gym.sweep.spec import RunSpec, SweepError
 
-__all__ = ["KEPT_FILES", "execute", "failed_payload", "train_namespace"]
+__all__ = ["KEPT_FILES", "execute", "failed_payload", "train_namespace", "train_parser"]
 
 #: Files of a training run's folder kept in the sweep (model, statistics, provenance, curve).
 KEPT_FILES = ("model.zip", "model_vecnormalize.pkl", "manifest.json", "evaluations.csv")
 
 
+class _TrainArgsParser(argparse.ArgumentParser):
+    def error(self, message: str):  # type: ignore[override]
+        raise SweepError(f"--train-args: {message}")
+
+
+def train_parser() -> argparse.ArgumentParser:
+    """The ``drrac-gym train`` parser; a bad argument raises :class:`SweepError`."""
+    parser = _TrainArgsParser(prog="drrac-gym sweep --train-args")
+    add_arguments(parser)
+    return parser
+
+
 def train_namespace(spec: RunSpec, out: str) -> argparse.Namespace:
-    """The ``drrac-gym train`` arguments of a training run: the parser's defaults, with the run's
+    """The ``drrac-gym train`` arguments of a training run: its ``train_args`` (else the parser's
+    defaults), with the run's
     env, controller, algorithm, seed, timesteps, envs and hyperparameters; the learning curve
     every ``eval_freq`` timesteps on the first ``curve_episodes`` held-out seeds; the final model
     kept (``--keep final``), no checkpoints, no final evaluation in the manifest (the sweep's own
     follows), no progress bar, one torch thread and one physics thread."""
-    parser = argparse.ArgumentParser()
-    add_arguments(parser)
-    args = parser.parse_args([])
+    args = train_parser().parse_args(list(spec.train_args))
     args.algo, args.env, args.controller = spec.algo, spec.env, spec.controller
     args.env_kwargs = [f"{k}={v!r}" for k, v in spec.env_kwargs.items()]
     args.seed, args.timesteps, args.n_envs = spec.seed, spec.timesteps, spec.n_envs

@@ -18,6 +18,7 @@ so results of different configurations never mix.
 from __future__ import annotations
 
 import json
+import shlex
 import os
 from collections.abc import Sequence
 from dataclasses import asdict, dataclass, field
@@ -56,6 +57,9 @@ class SweepConfig:
             seeds (``--curve-episodes``).
         n_envs: envs stepped together by PPO (the batched vector env); SAC / TD3 use one.
         hyperparams: ``K=V`` overrides of the yml for every algorithm, or ``ALGO:K=V`` for one.
+        train_args: more ``drrac-gym train`` arguments (``--train-args``), one string for every
+            algorithm or ``"ALGO:ARGS"`` for one (e.g. ``"sac:--demo oracle"``); the sweep's own
+            settings (env, controller, seed, timesteps, evaluation, output) win over them.
         env_kwargs: env constructor kwargs (Python literals) of training and evaluation.
         baselines: scripted baselines evaluated once per (env, controller).
     """
@@ -72,6 +76,7 @@ class SweepConfig:
     curve_episodes: int = 10
     n_envs: int = 16
     hyperparams: tuple[str, ...] = ()
+    train_args: tuple[str, ...] = ()
     env_kwargs: dict[str, Any] = field(default_factory=dict)
     baselines: tuple[str, ...] = ("goal", "projected", "detour")
 
@@ -92,6 +97,7 @@ class RunSpec:
     timesteps: int | None = None
     n_envs: int | None = None
     hyperparams: tuple[str, ...] = ()
+    train_args: tuple[str, ...] = ()
     eval_freq: int | None = None
     curve_episodes: int | None = None
     baseline: str | None = None
@@ -145,6 +151,12 @@ def hyperparams_for(items: Sequence[str], algo: str) -> tuple[str, ...]:
     return tuple(out)
 
 
+def train_args_for(items: Sequence[str], algo: str) -> tuple[str, ...]:
+    """The ``drrac-gym train`` arguments of ``items`` (:attr:`SweepConfig.train_args`) for
+    ``algo``, split as a shell would."""
+    return tuple(token for item in hyperparams_for(items, algo) for token in shlex.split(item))
+
+
 def expand(config: SweepConfig) -> list[RunSpec]:
     """The runs of ``config``: per env and controller, the scripted baselines, then every
     (algo, seed) training run. PPO steps ``n_envs`` envs; SAC / TD3 one."""
@@ -163,6 +175,7 @@ def expand(config: SweepConfig) -> list[RunSpec]:
                         env, controller, algo=algo, seed=seed, timesteps=timesteps,
                         n_envs=config.n_envs if algo == "ppo" else 1,
                         hyperparams=hyperparams_for(config.hyperparams, algo),
+                        train_args=train_args_for(config.train_args, algo),
                         eval_freq=eval_freq, curve_episodes=config.curve_episodes,
                         **common))
     return runs

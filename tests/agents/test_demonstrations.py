@@ -138,3 +138,16 @@ def test_demo_run_evaluates_the_warm_started_policy_first(tmp_path, algo):
         assert [int(r["timesteps"]) for r in csv.DictReader(f)] == [0, 200]
     manifest = json.loads((out / "manifest.json").read_text())
     assert "--demo projected --demo-margin 0.05 --demo-episodes 2" in manifest["command"]
+
+
+def test_cached_demonstrations_are_computed_once_and_read_back(tmp_path, monkeypatch):
+    from drrac_gym.agents import demonstrations as module
+
+    args = ("drrac_gym/TwoLink-v0", KWARGS, "projected", None, 2, 0.1, 7)
+    first = module.demonstrations(*args, cache=str(tmp_path))
+    assert len(list(tmp_path.glob("*.npz"))) == 1
+    monkeypatch.setattr(module, "rollout_demonstrations", None)  # a second rollout would fail
+    again = module.demonstrations(*args, cache=str(tmp_path))
+    assert first.keys() == again.keys()
+    for key in first:
+        np.testing.assert_array_equal(first[key], again[key])

@@ -154,7 +154,7 @@ def test_every_env_has_hyperparameters_that_build_the_algorithm(algo):
     (["--hyperparams", "learning_rate=exp_1e-3"], "learning_rate"),
     (["--algo", "ppo", "--demo", "detour"], "--demo needs a replay buffer"),
     (["--demo", "detour", "--n-envs", "2"], "--demo fills the replay buffer of one env"),
-    (["--demo", "oracle"], "--demo: unknown baseline 'oracle'; allowed: goal, projected, detour"),
+    (["--demo", "teacher"], "--demo: unknown demonstrator 'teacher'; allowed: goal, projected, detour, oracle"),
     (["--demo", "detour", "--bc-steps", "-1"], "argument --bc-steps: must be an integer >= 0, got -1"),
     (["--demo", "detour", "--demo-episodes", "0"], "argument --demo-episodes: must be an integer >= 1, got 0"),
     (["--demo", "detour", "--demo-noise", "nan"], "argument --demo-noise: must be a finite number >= 0, got nan"),

@@ -20,3 +20,26 @@ def test_each_algorithm_runs_its_own_timesteps_with_a_tenth_as_curve_frequency()
     runs = {r.algo: r for r in expand(config)}
     assert (runs["ppo"].timesteps, runs["ppo"].eval_freq) == (40000, 4000)
     assert (runs["sac"].timesteps, runs["sac"].eval_freq) == (8000, 800)
+
+
+def test_train_args_reach_each_algorithm_s_runs_and_the_sweep_s_settings_win(tmp_path):
+    from drrac_gym.sweep.run import train_namespace
+
+    config = SweepConfig(envs=("drrac_gym/TwoLink-v1",), controllers=("darac",),
+                         algos=("ppo", "sac"), seeds=(3,), timesteps=64, baselines=(),
+                         train_args=("sac:--demo oracle --demo-episodes 7 --seed 9",))
+    runs = {r.algo: r for r in expand(config)}
+    assert runs["ppo"].train_args == ()
+    args = train_namespace(runs["sac"], str(tmp_path))
+    assert (args.demo, args.demo_episodes, args.seed) == ("oracle", 7, 3)
+
+
+@pytest.mark.parametrize("bad", ["sac:--demo-episodes 0", "sac:--no-such-flag"])
+def test_bad_train_args_are_one_sweep_error(bad):
+    from drrac_gym.sweep.driver import validate
+
+    config = SweepConfig(envs=("drrac_gym/TwoLink-v1",), controllers=("darac",),
+                         algos=("sac",), seeds=(0,), timesteps=64, baselines=(),
+                         train_args=(bad,))
+    with pytest.raises(SweepError, match="--train-args"):
+        validate(config)
