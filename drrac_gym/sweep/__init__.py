@@ -17,7 +17,7 @@ Modules, one job each: :mod:`~drrac_gym.sweep.spec` (what runs, and where its fi
 :mod:`~drrac_gym.sweep.stats` (rliable statistics), :mod:`~drrac_gym.sweep.tables` (their
 Markdown tables and sentences), :mod:`~drrac_gym.sweep.figures`,
 :mod:`~drrac_gym.sweep.report` (the output files), :mod:`~drrac_gym.sweep.publish` (the README
-block, the shipped median seeds), :mod:`~drrac_gym.sweep.driver`
+block, the shipped best seeds), :mod:`~drrac_gym.sweep.driver`
 (:func:`sweep`) and :mod:`~drrac_gym.sweep.command` (the command line). The statistics need the
 ``sweep`` extra (``rliable``; ``ray`` for the Ray backend), the runs the ``train`` extra.
 """

@@ -12,7 +12,7 @@ from drrac_gym import cli_types as arg
 from drrac_gym.errors import DrracGymError, InvalidArgumentError
 from drrac_gym.evaluation import parse_env_kwargs
 from drrac_gym.sweep.driver import resolve_env_id, sweep
-from drrac_gym.sweep.publish import BEGIN, END, readme_section, ship_median_seeds, update_readme
+from drrac_gym.sweep.publish import BEGIN, END, readme_section, ship_best_seeds, update_readme
 from drrac_gym.sweep.report import aggregate
 from drrac_gym.sweep.spec import SweepConfig, parse_seeds, parse_timesteps
 
@@ -75,7 +75,7 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
                         help="also rewrite the Learned vs scripted block of PATH (README.md) "
                         "from the outputs")
     parser.add_argument("--ship", default=None, metavar="DIR",
-                        help="also copy each learned cell's median seed (model, statistics, "
+                        help="also copy each learned cell's best seed (model, statistics, "
                         "manifest) into DIR (agents/pretrained)")
     parser.add_argument("--quiet", action="store_true", help="no line per finished run")
 
@@ -140,5 +140,5 @@ def _publish(args: argparse.Namespace) -> list[str]:
         update_readme(args.readme, readme_section(args.out))
         paths.append(args.readme)
     if args.ship is not None:
-        paths += ship_median_seeds(args.out, args.ship)
+        paths += ship_best_seeds(args.out, args.ship)
     return paths

@@ -123,6 +123,25 @@ def _pending(out: str, runs: list[RunSpec]) -> list[RunSpec]:
     return [s for s, d in zip(runs, done, strict=True) if not d]
 
 
+def _record_invocation(out: str, invocation: dict[str, Any]) -> None:
+    """Append ``invocation`` to ``out/sweep.json``'s ``invocations`` (the sweeps that wrote into
+    ``out``, in order; a repeat of the last one is not added again)."""
+    path = os.path.join(out, "sweep.json")
+    invocation = json.loads(json.dumps(invocation, default=repr))
+    try:
+        with open(path) as f:
+            stored = json.load(f)
+    except (OSError, ValueError):
+        stored = {}
+    invocations = (stored.get("invocations", [stored] if "config" in stored else [])
+                   if isinstance(stored, dict) else [])
+    if not invocations or invocations[-1] != invocation:
+        invocations.append(invocation)
+    with open(path, "w") as f:
+        json.dump({"invocations": invocations}, f, indent=1)
+        f.write("\n")
+
+
 def sweep(config: SweepConfig, out: str, backend: str = "local", workers: int | None = None,
           address: str | None = None, reps: int = 2000, quiet: bool = False) -> dict[str, Any]:
     """Validate ``config``, run its runs that ``out`` does not hold finished yet on ``backend``
@@ -146,10 +165,8 @@ def sweep(config: SweepConfig, out: str, backend: str = "local", workers: int | 
     check_existing(out, runs)
     todo = _pending(out, runs)
     os.makedirs(out, exist_ok=True)
-    with open(os.path.join(out, "sweep.json"), "w") as f:
-        json.dump({"config": asdict(config), "backend": backend, "workers": workers,
-                   "address": address}, f, indent=1, default=repr)
-        f.write("\n")
+    _record_invocation(out, {"config": asdict(config), "backend": backend, "workers": workers,
+                             "address": address})
     failed: list[str] = []
     done = len(runs) - len(todo)
 

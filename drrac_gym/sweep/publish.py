@@ -1,6 +1,6 @@
 """A finished sweep made public: the README's *Learned vs scripted* section
 (:func:`readme_section`, written between its markers by :func:`update_readme`) and each learned
-cell's median seed copied into the pretrained folder (:func:`ship_median_seeds`).
+cell's best seed copied into the pretrained folder (:func:`ship_best_seeds`).
 
 Both read only the sweep's folder (``aggregate.json``, ``improvement.json``, ``paired.json``,
 ``runs``), so ``drrac-gym sweep --aggregate-only --out docs/learned --readme README.md --ship
@@ -17,12 +17,12 @@ from typing import Any
 
 from drrac_gym.errors import InvalidArgumentError
 from drrac_gym.evaluation import summarize
-from drrac_gym.sweep.report import median_seeds, sweep_cost
+from drrac_gym.sweep.report import best_seeds, sweep_cost
 from drrac_gym.sweep.spec import env_name
 from drrac_gym.sweep.store import collect
 from drrac_gym.sweep.tables import NOTES, env_statistics
 
-__all__ = ["BEGIN", "END", "SHOWN", "readme_section", "ship_median_seeds", "update_readme"]
+__all__ = ["BEGIN", "END", "SHOWN", "readme_section", "ship_best_seeds", "update_readme"]
 
 BEGIN = "<!-- learned-vs-scripted:begin -->"
 END = "<!-- learned-vs-scripted:end -->"
@@ -87,15 +87,15 @@ def _evaluation(run: dict[str, Any]) -> dict[str, Any]:
                         for r in stats}}
 
 
-def ship_median_seeds(out: str, dest: str) -> list[str]:
-    """Copy each learned cell's median seed (:func:`~drrac_gym.sweep.report.median_seeds`) into
+def ship_best_seeds(out: str, dest: str) -> list[str]:
+    """Copy each learned cell's best seed (:func:`~drrac_gym.sweep.report.best_seeds`) into
     ``dest`` as ``<algo>_<env>_<controller>.zip`` with its ``_vecnormalize.pkl`` and its
     manifest (``.json``), the manifest gaining ``evaluation`` (the sweep's held-out episodes)
     and ``sweep``: the folder, the cell's seeds, the seed shipped and its mean held-out return.
     Returns the paths written."""
     results = collect(out)
     written = []
-    for m in median_seeds(results):
+    for m in best_seeds(results):
         stem = os.path.join(dest, f"{m['policy']}_{env_name(m['env'])}_{m['controller']}")
         seeds = sorted(r["spec"]["seed"] for r in results if r.get("status") == "ok"
                        and (r["spec"]["env"], r["spec"]["controller"], r["spec"].get("algo"))
@@ -111,7 +111,7 @@ def ship_median_seeds(out: str, dest: str) -> list[str]:
         run = next(r for r in results if r["folder"] == m["folder"])
         manifest["evaluation"] = _evaluation(run)
         manifest["sweep"] = {"folder": os.path.relpath(m["folder"], out), "seeds": seeds,
-                             "shipped_seed": m["seed"], "selection": "median held-out return",
+                             "shipped_seed": m["seed"], "selection": "best held-out success rate, then return",
                              "mean_return": m["score"]}
         with open(f"{stem}.json", "w") as f:
             json.dump(manifest, f, indent=1)

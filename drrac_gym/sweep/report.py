@@ -36,7 +36,7 @@ from drrac_gym.sweep.stats import (
 from drrac_gym.sweep.store import collect, write_runs_csv
 from drrac_gym.sweep.tables import NOTES, env_statistics
 
-__all__ = ["SweepCost", "aggregate", "markdown", "median_seeds", "sweep_cost"]
+__all__ = ["SweepCost", "aggregate", "markdown", "best_seeds", "sweep_cost"]
 
 
 class SweepCost(NamedTuple):
@@ -70,23 +70,25 @@ def _cost(out: str, results: Sequence[dict[str, Any]]) -> list[str]:
     return lines
 
 
-def median_seeds(results: Sequence[dict[str, Any]], metric: str = "return",
-                 ) -> list[dict[str, Any]]:
-    """Per learned cell, the run whose score (mean ``metric`` over its held-out episodes) is the
-    median of the cell's (the lower of the two middle ones for an even count): ``env``,
-    ``controller``, ``policy``, ``seed``, ``score``, ``folder`` — the policy to ship as the
-    cell's typical one."""
+def best_seeds(results: Sequence[dict[str, Any]], order: Sequence[str] = ("success", "return"),
+               ) -> list[dict[str, Any]]:
+    """Per learned cell, its best run: the highest mean of ``order``'s first metric over the
+    held-out episodes, ties broken by the next (the benchmark's order, that of the best scripted
+    baseline), the first seed of equal ones: ``env``, ``controller``, ``policy``, ``seed``,
+    ``score`` (its mean return), ``folder`` — the policy to ship. Chosen on the held-out
+    episodes, so its own figures there are optimistic: a claim about it needs other episodes."""
     out = []
     for (env, controller, policy), runs in cells(results).items():
         if runs[0]["spec"].get("algo") is None:
             continue
-        values, episodes = episode_matrix(runs, metric)
-        if not episodes:
-            continue
-        scores = values.mean(axis=1)
-        k = int(np.argsort(scores, kind="stable")[(len(runs) - 1) // 2])
+        means = []
+        for metric in order:
+            values, episodes = episode_matrix(runs, metric)
+            means.append(values.mean(axis=1) if episodes else np.full(len(runs), -np.inf))
+        k = max(range(len(runs)), key=lambda i: tuple(m[i] for m in means))
+        values, _ = episode_matrix(runs, "return")
         out.append({"env": env, "controller": controller, "policy": policy,
-                    "seed": runs[k]["spec"]["seed"], "score": float(scores[k]),
+                    "seed": runs[k]["spec"]["seed"], "score": float(values[k].mean()),
                     "folder": runs[k]["folder"]})
     return out
 
@@ -97,7 +99,7 @@ def markdown(rows: Sequence[dict[str, Any]], improvements: Sequence[dict[str, An
     """``aggregate.md``: the notes of :mod:`~drrac_gym.sweep.tables`, the cost, then per env
     the paired differences with their sentences, the IQM table and the probability of
     improvement over every scripted baseline (:func:`~drrac_gym.sweep.tables.env_statistics`),
-    and the median seeds."""
+    and the best seeds."""
     lines = ["# Sweep results", ""]
     for note in NOTES:
         lines += [note, ""]
@@ -105,12 +107,12 @@ def markdown(rows: Sequence[dict[str, Any]], improvements: Sequence[dict[str, An
     for env in dict.fromkeys(r["env"] for r in rows):
         lines += [f"## {env_name(env)}", ""]
         lines += env_statistics(rows, improvements, paired, env, metrics)
-    medians = median_seeds(results)
-    if medians:
+    best = best_seeds(results)
+    if best:
         table = [(env_name(m["env"]), m["controller"], m["policy"], m["seed"], f"{m['score']:.4g}",
-                  f"`{os.path.relpath(m['folder'], out)}`") for m in medians]
-        lines += ["## Median seeds", "", ("The run of each learned cell whose mean held-out "
-                  "return is the cell's median (the lower middle one for an even count):"), "",
+                  f"`{os.path.relpath(m['folder'], out)}`") for m in best]
+        lines += ["## Best seeds", "", ("The run of each learned cell of the highest mean "
+                  "held-out success rate, then return (the seeds `--ship` copies):"), "",
                   tabulate(table, headers=("env", "controller", "policy", "seed", "return",
                                            "folder"), tablefmt="github", disable_numparse=True),
                   ""]

@@ -1,4 +1,4 @@
-"""The shipped policies in ``agents/pretrained/``: each learned cell's median seed of the sweep in
+"""The shipped policies in ``agents/pretrained/``: each learned cell's best seed of the sweep in
 ``docs/learned/`` (issue 17), with manifests; deterministic evaluation that gives the sweep's own
 rows again."""
 
@@ -61,13 +61,13 @@ def test_manifest_records_how_the_policy_was_made(name):
     assert sweep["mean_return"] == pytest.approx(summary["return"]["mean"])
 
 
-def test_each_shipped_policy_is_its_cell_s_median_seed():
-    from drrac_gym.sweep.report import median_seeds
+def test_each_shipped_policy_is_its_cell_s_best_seed():
+    from drrac_gym.sweep.report import best_seeds
     from drrac_gym.sweep.spec import env_name
     from drrac_gym.sweep.store import collect
 
     medians = {f"{m['policy']}_{env_name(m['env'])}_{m['controller']}": m
-               for m in median_seeds(collect(str(LEARNED)))}
+               for m in best_seeds(collect(str(LEARNED)))}
     assert set(medians) == set(NAMES)
     for name, m in medians.items():
         assert _manifest(name)["seed"] == m["seed"]

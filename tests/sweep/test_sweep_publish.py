@@ -1,4 +1,4 @@
-"""Publishing a sweep: the README block and the median seeds shipped with their manifests."""
+"""Publishing a sweep: the README block and the best seeds shipped with their manifests."""
 
 from __future__ import annotations
 
@@ -10,7 +10,7 @@ import pytest
 from drrac_gym.cli import main
 from drrac_gym.evaluation import EvalConfig, evaluate
 from drrac_gym.sweep.publish import BEGIN, END, readme_section
-from drrac_gym.sweep.report import median_seeds
+from drrac_gym.sweep.report import best_seeds
 from drrac_gym.sweep.store import collect
 from drrac_gym.sweep.tables import paired_sentences
 
@@ -41,7 +41,7 @@ def test_readme_without_the_block_is_refused_with_exit_code_2(local_sweep, tmp_p
     assert readme.read_text() == "# no block\n"
 
 
-def test_shipped_policy_is_the_median_seed_and_reproduces_its_sweep_rows(local_sweep, tmp_path):
+def test_shipped_policy_is_the_best_seed_and_reproduces_its_sweep_rows(local_sweep, tmp_path):
     out, _ = local_sweep
     copy = tmp_path / "sweep"
     shutil.copytree(out, copy)
@@ -49,7 +49,7 @@ def test_shipped_policy_is_the_median_seed_and_reproduces_its_sweep_rows(local_s
     dest.mkdir()
     assert main(["sweep", "--aggregate-only", "--out", str(copy), "--ship", str(dest),
                  "--reps", "100"]) == 0
-    medians = {(m["env"], m["controller"], m["policy"]): m for m in median_seeds(collect(str(copy)))}
+    medians = {(m["env"], m["controller"], m["policy"]): m for m in best_seeds(collect(str(copy)))}
     assert {k[2] for k in medians} == {"ppo"}  # the TD3 runs of the case fail
     for (_, controller, policy), m in medians.items():
         manifest = json.loads((dest / f"{policy}_TwoLink-v1_{controller}.json").read_text())

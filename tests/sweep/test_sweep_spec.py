@@ -43,3 +43,15 @@ def test_bad_train_args_are_one_sweep_error(bad):
                          train_args=(bad,))
     with pytest.raises(SweepError, match="--train-args"):
         validate(config)
+
+
+def test_each_invocation_is_recorded_once_in_order(tmp_path):
+    import json
+
+    from drrac_gym.sweep.driver import _record_invocation
+
+    (tmp_path / "sweep.json").write_text(json.dumps({"config": {"seeds": [0]}}))  # before 0.2.0
+    for entry in ({"config": {"seeds": [1]}}, {"config": {"seeds": [1]}}, {"config": {}}):
+        _record_invocation(str(tmp_path), entry)
+    stored = json.loads((tmp_path / "sweep.json").read_text())["invocations"]
+    assert [e["config"].get("seeds") for e in stored] == [[0], [1], None]

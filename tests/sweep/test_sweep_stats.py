@@ -97,14 +97,17 @@ def test_seeds_and_hyperparameters_parse():
         "policy_kwargs=dict(a=1)",)
 
 
-def test_median_seed_of_a_learned_cell():
-    from drrac_gym.sweep.report import median_seeds
+def test_best_seed_of_a_learned_cell_is_by_success_then_return():
+    from drrac_gym.sweep.report import best_seeds
 
     runs = [result("ppo", [v, v], seed=s) | {"folder": f"f{s}"}
             for s, v in ((0, 3.0), (1, 1.0), (2, 2.0), (3, 4.0))]
+    for run, ok in zip(runs, (1.0, 1.0, 1.0, 0.0)):
+        for episode in run["episodes"]:
+            episode["success"] = ok
     base = result("goal", [0.0, 0.0], learned=False) | {"folder": "g"}
-    assert [(m["seed"], m["score"]) for m in median_seeds([base, *runs[:3]])] == [(2, 2.0)]
-    assert [m["seed"] for m in median_seeds([base, *runs])] == [2]  # lower middle of 1, 2, 3, 4
+    assert [(m["seed"], m["score"]) for m in best_seeds([base, *runs])] == [(0, 3.0)]
+    assert [m["seed"] for m in best_seeds([base, *runs], order=("return",))] == [3]
 
 
 def test_shares_sum_to_one_and_give_the_probability_of_improvement_against_one_run():
