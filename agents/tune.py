@@ -102,7 +102,8 @@ def tune(args: argparse.Namespace) -> list[dict[str, Any]]:
             argv += ["--n-envs", str(args.n_envs)]
         if train_main(argv) != 0:
             raise optuna.TrialPruned(f"trial {trial.number}: training refused its arguments")
-        for name in ("model.zip", "best_model.zip", "model_vecnormalize.pkl"):
+        for name in ("model.zip", "best_model.zip", "model_vecnormalize.pkl",
+                     "best_model_vecnormalize.pkl"):
             if os.path.exists(os.path.join(run_dir, name)):
                 os.remove(os.path.join(run_dir, name))
         first, last = _returns(run_dir)

@@ -27,4 +27,4 @@ def test_a_small_study_writes_its_trials_and_the_best_as_yml(tmp_path):
     assert best["n_timesteps"] == 256 and best["zero_init"] is True
     overrides = {k: v for k, v in best.items() if k not in ("n_timesteps", "zero_init")}
     assert load_hyperparams("ppo", ENV, None, overrides)["policy_kwargs"].startswith("dict(log_std")
-    assert not list(out.glob("trials/*/model.zip"))
+    assert not list(out.glob("trials/*/*.zip")) + list(out.glob("trials/*/*.pkl"))
