@@ -337,3 +337,15 @@ def test_the_best_scripted_baseline_is_the_highest_success_rate_then_the_highest
     assert best_scripted(no_success + more_success, "darac", ("goal", "detour")) == "detour"
     assert best_scripted(no_success, "darac", ("goal", "detour")) == "goal"
     assert best_scripted(no_success, "drrac", ("goal",)) is None
+
+
+def test_scripted_policies_command_their_targets_whatever_the_learned_action_mode():
+    """A baseline's episodes are the same in a residual action mode whose actions reach only
+    4 mm from the projected goal: it runs in the default mode, where its targets are exact."""
+    rows = {}
+    for kwargs in ({}, {"action_mode": "projected_offset", "action_scale": 0.004}):
+        config = EvalConfig(env_id="drrac_gym/TwoLink-v1", controllers=("darac",),
+                            policies=("goal", "detour"), episodes=2, seed=100_000,
+                            env_kwargs=kwargs)
+        rows[bool(kwargs)] = [(r["policy"], r["return"], r["success"]) for r in evaluate(config)]
+    assert rows[True] == rows[False]

@@ -76,12 +76,23 @@ def row_key(row: dict[str, Any]) -> tuple[str, str, int]:
     return row["controller"], row["policy"], int(row["episode"])
 
 
+#: Env kwargs that only parametrise the action (how an action maps to a target), not the task.
+ACTION_KWARGS = ("action_mode", "action_scale", "rotation_scale")
+
+
 def _tasks(config: EvalConfig) -> list[Task]:
+    """The episodes to run. A scripted policy (a baseline, the oracle) commands its targets; it
+    runs in the env's default action mode (``config.env_kwargs`` without :data:`ACTION_KWARGS`),
+    where every target in the box is an action, so that a learned policy's action mode (say
+    ``"projected_offset"``, whose actions reach only a few mm from the projected goal) never
+    clips what a baseline commands. The episodes (reset seeds) are the same."""
     plain = {"env_id": config.env_id, "env_kwargs": dict(config.env_kwargs),
              "max_episode_steps": config.max_episode_steps, "algo": config.algo,
              "margin": config.margin, "scripted": scripted_choices(config)}
+    scripted = {**plain, "env_kwargs": {k: v for k, v in config.env_kwargs.items()
+                                        if k not in ACTION_KWARGS}}
     return [
-        (plain, c, p, i, config.seed + i)
+        (plain if p.baseline is None else scripted, c, p, i, config.seed + i)
         for i in range(config.episodes)
         for c in config.controllers
         for p in config.policies

@@ -21,7 +21,7 @@ NAMES = [os.path.basename(p)[:-5] for p in MANIFESTS]
 #: The committed sweep the policies come from.
 LEARNED = Path(PRETRAINED_DIR).resolve().parents[1] / "docs" / "learned"
 #: Seeds per cell the learned-baselines issue asks for.
-MIN_SEEDS = {"PPO": 10, "SAC": 5}
+MIN_SEEDS = {"PPO": 10, "SAC": 10}
 
 
 def _manifest(name: str) -> dict:

@@ -21,7 +21,7 @@ CELLS = [(env, c) for env in ("drrac_gym/TwoLink-v1", "drrac_gym/Puma560Position
 
 
 @pytest.mark.parametrize("env, controller", CELLS)
-@pytest.mark.parametrize("policy, seeds", [("ppo", 10), ("sac", 5), ("goal", 1), ("projected", 1),
+@pytest.mark.parametrize("policy, seeds", [("ppo", 10), ("sac", 10), ("goal", 1), ("projected", 1),
                                            ("detour", 1)])
 def test_every_cell_has_its_seeds_on_every_metric(env, controller, policy, seeds):
     mine = [r for r in ROWS if (r["env"], r["controller"], r["policy"]) == (env, controller, policy)]
