@@ -20,8 +20,9 @@ MANIFESTS = sorted(glob.glob(os.path.join(PRETRAINED_DIR, "*.json")))
 NAMES = [os.path.basename(p)[:-5] for p in MANIFESTS]
 #: The committed sweep the policies come from.
 LEARNED = Path(PRETRAINED_DIR).resolve().parents[1] / "docs" / "learned"
-#: Seeds per cell the learned-baselines issue asks for.
+#: Seeds per cell issue 30 asks for (the pose env's PPO: 3).
 MIN_SEEDS = {"PPO": 10, "SAC": 10}
+POSE_SEEDS = 3
 
 
 def _manifest(name: str) -> dict:
@@ -39,6 +40,7 @@ def _config(name: str, policies: tuple[str, ...], episodes: int, seed: int) -> E
 def test_the_issue_s_policies_are_shipped():
     expected = {f"{algo}_{env}_{c}" for algo in ("ppo", "sac")
                 for env in ("TwoLink-v1", "Puma560Position-v1") for c in ("darac", "drrac")}
+    expected |= {f"ppo_Puma560Pose-v1_{c}" for c in ("darac", "drrac")}
     assert expected == set(NAMES)
     with pytest.raises(ValueError, match="shipped: .*sac_TwoLink-v1_darac"):
         pretrained_path("nope")
@@ -57,7 +59,8 @@ def test_manifest_records_how_the_policy_was_made(name):
     assert summary["return"]["n"] == m["evaluation"]["episodes"] >= 100
     assert os.path.getsize(pretrained_path(name)) < 1_000_000
     sweep = m["sweep"]
-    assert len(sweep["seeds"]) >= MIN_SEEDS[m["algorithm"]] and m["seed"] == sweep["shipped_seed"]
+    seeds = POSE_SEEDS if "Pose" in m["env_id"] else MIN_SEEDS[m["algorithm"]]
+    assert len(sweep["seeds"]) >= seeds and m["seed"] == sweep["shipped_seed"]
     assert sweep["mean_return"] == pytest.approx(summary["return"]["mean"])
 
 

@@ -46,9 +46,15 @@ def test_the_readme_block_is_generated_from_the_sweep(monkeypatch):
 
 
 def test_the_readme_s_summary_holds_for_the_sweep():
-    """The README's "In short": no learned cell is better than its best scripted baseline (the
-    cell verdict of the paired differences, success then return)."""
+    """The README's "In short" (the cell verdicts of the paired differences, success then return):
+    SAC from the oracle's demonstrations is better than the best scripted baseline on TwoLink-v1
+    under both controllers and on the PUMA under DRRAC, no different under DARAC; no PPO cell is
+    better."""
     paired = json.loads((LEARNED / "paired.json").read_text())
     verdicts = {(r["env"], r["controller"], r["policy"]): r["cell_verdict"] for r in paired}
-    assert len(verdicts) == 4 * 2  # 4 cells × 2 algorithms
-    assert "better" not in verdicts.values()
+    assert len(verdicts) == 4 * 2 + 2  # 4 cells × 2 algorithms, and PPO on the pose env
+    for controller in ("darac", "drrac"):
+        assert verdicts[("drrac_gym/TwoLink-v1", controller, "sac")] == "better"
+    assert verdicts[("drrac_gym/Puma560Position-v1", "drrac", "sac")] == "better"
+    assert verdicts[("drrac_gym/Puma560Position-v1", "darac", "sac")] == "no difference"
+    assert all(v != "better" for (_, _, algo), v in verdicts.items() if algo == "ppo")
