@@ -158,12 +158,12 @@ def test_pretrained_name_evaluates_from_any_directory_in_its_trained_env(tmp_pat
         cwd=tmp_path, capture_output=True, text=True, timeout=300, check=False)
     assert proc.returncode == 0, proc.stderr
     assert proc.stderr.splitlines() == [
-        (f"drrac-gym evaluate: note: env kwargs action_mode='goal_offset', action_scale=0.5, "
-        f"torque_mode='clip' from "
+        (f"drrac-gym evaluate: note: env kwargs action_mode='projected_offset', "
+        f"action_scale=0.004 from "
         f"policy {name!r} ({os.path.join(PRETRAINED_DIR, name + '.json')}): the env it was "
         "trained in")]
     summary = json.loads((tmp_path / "out" / "summary.json").read_text())
     assert summary["config"]["env_id"] == "drrac_gym/Puma560Position-v1"
-    assert summary["config"]["env_kwargs"] == {"action_mode": "goal_offset", "action_scale": 0.5,
-                                               "torque_mode": "clip"}
+    assert summary["config"]["env_kwargs"] == {"action_mode": "projected_offset",
+                                               "action_scale": 0.004}
     assert {r["policy"] for r in summary["summary"]} == {"goal", name}
