@@ -39,6 +39,7 @@ from typing import Any
 import gymnasium as gym
 import numpy as np
 
+from drrac_gym import __version__
 from drrac_gym.baselines import BASELINES, make_baseline
 from drrac_gym.evaluation.oracle import ORACLE, OraclePolicy
 
@@ -197,10 +198,8 @@ def demonstrations(env_id: str, env_kwargs: dict[str, Any], name: str, margin: f
     ``cache/<digest>.npz`` if a run with the same arguments and package version wrote them, else
     computed and written there (atomically): the training runs of a sweep that differ only in
     their seed share one set (the oracle's take seconds an episode)."""
-    import drrac_gym
-
-    key = json.dumps([env_id, env_kwargs, name, margin, episodes, noise, seed,
-                      drrac_gym.__version__], sort_keys=True, default=repr)
+    key = json.dumps([env_id, env_kwargs, name, margin, episodes, noise, seed, __version__],
+                     sort_keys=True, default=repr)
     path = None if cache is None else os.path.join(
         cache, hashlib.sha256(key.encode()).hexdigest()[:20] + ".npz")
     if path is not None and os.path.exists(path):

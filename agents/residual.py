@@ -17,7 +17,7 @@ __all__ = ["zero_action_head"]
 
 
 def _last_linear(module: Any) -> Any:
-    import torch.nn as nn
+    import torch.nn as nn  # the 'train' extra
 
     layers = [m for m in module.modules() if isinstance(m, nn.Linear)]
     return layers[-1]
@@ -26,7 +26,7 @@ def _last_linear(module: Any) -> Any:
 def zero_action_head(model: Any) -> None:
     """Set the weights and bias of ``model``'s action output layer (an SB3 PPO, SAC or TD3) to 0,
     so that its deterministic action is 0 in every state."""
-    import torch
+    import torch  # the 'train' extra
 
     if hasattr(model, "actor"):  # SAC, TD3
         heads = [model.actor.mu if hasattr(model.actor, "latent_pi") else _last_linear(model.actor.mu)]

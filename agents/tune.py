@@ -29,6 +29,7 @@ from typing import Any
 
 from drrac_gym import cli_types as arg
 from drrac_gym.agents.arguments import TRAINABLE_ALGOS
+from drrac_gym.agents.train import main as train_main
 from drrac_gym.cli_types import OneLineErrorParser
 from drrac_gym.control import LAW_NAMES
 from drrac_gym.evaluation import parse_env_kwargs
@@ -80,10 +81,8 @@ def _entry(key: str, value: Any) -> str:
 def tune(args: argparse.Namespace) -> list[dict[str, Any]]:
     """Run the study of ``args`` (the arguments of :func:`main`); returns the rows of
     ``study.csv``."""
-    import optuna
-    import yaml
-
-    from drrac_gym.agents.train import main as train_main
+    import optuna  # the 'train' extra
+    import yaml  # the 'train' extra
 
     os.makedirs(args.out, exist_ok=True)
     rows: list[dict[str, Any]] = []

@@ -133,7 +133,7 @@ def test_two_models_of_one_name_need_labels_and_labels_name_them(tmp_path, capsy
 def test_an_unknown_pretrained_name_lists_the_shipped_ones(tmp_path, capsys):
     assert evaluate(tmp_path, "--policy", "pretrained:sac_nope") == 2
     line = one_line_error(capsys)
-    assert "no pretrained policy 'sac_nope'; shipped: ppo_Puma560Position-v1_darac" in line
+    assert "no pretrained policy 'sac_nope'; shipped: ppo_Puma560Pose-v1_darac" in line
     assert line.endswith("(drrac-gym list shows them)")
 
 
@@ -164,7 +164,7 @@ def test_policies_trained_in_different_envs_are_refused_together(tmp_path, capsy
     assert evaluate(tmp_path, "--policy", "pretrained:sac_TwoLink-v1_darac", str(other)) == 2
     line = one_line_error(capsys)
     assert "policy 'other' (" in line and "was trained with action_scale=0.3, policy " \
-        "'sac_TwoLink-v1_darac' with action_scale=0.5: evaluate them apart" in line
+        "'sac_TwoLink-v1_darac' with action_scale=0.004: evaluate them apart" in line
 
 
 def test_a_model_without_manifest_in_an_env_of_other_spaces_is_refused(tmp_path, capsys):

@@ -334,7 +334,7 @@ def test_the_evaluation_finds_shipped_policies_as_data_not_by_importing_agents()
     for path in (ROOT / "drrac_gym" / "evaluation").glob("*.py"):
         assert not any(n.startswith("drrac_gym.agents") for n in _imports(path)), path
     index = shipped_policies()
-    assert list(index) == pretrained_names() and len(index) == 8
+    assert list(index) == pretrained_names() and len(index) == 10
     assert all(p.model == pretrained_path(n) and p.manifest["env_id"] in ENV_SPECS
                for n, p in index.items())
 

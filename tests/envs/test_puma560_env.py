@@ -156,6 +156,7 @@ def test_pose_action_round_trips_the_target(make_env, action_mode):
         target = np.r_[start[:3] + rng.uniform(-0.03, 0.03, 3), quat]
         if action_mode == "goal_offset":
             env.unwrapped.goal = np.r_[target[:3], start[3:]]
+            env.unwrapped.action_reference = env.unwrapped.goal  # goal_offset: the goal
         a = env.unwrapped.action_from_target(target)
         back = target_from_action(env, a)
         np.testing.assert_allclose(back[:3], target[:3], atol=1e-6)
