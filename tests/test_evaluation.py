@@ -187,7 +187,8 @@ def zoo_run(root, normalize=True, stats=True):
     if stats:
         shutil.copy(pretrained_path(name)[:-4] + "_vecnormalize.pkl", params / "vecnormalize.pkl")
     args = OrderedDict([("algo", "sac"), ("env", "drrac_gym/TwoLink-v1"), ("env_kwargs", {
-        "controller": "darac", "action_mode": "goal_offset", "action_scale": 0.5}), ("seed", 0)])
+        "controller": "darac", "action_mode": "projected_offset", "action_scale": 0.004}),
+        ("seed", 0)])
     config = OrderedDict([("normalize", "dict(norm_obs=True, norm_reward=True)" if normalize
                            else False), ("policy", "MlpPolicy")])
     (params / "args.yml").write_text(yaml.dump(args))
@@ -212,7 +213,7 @@ def test_a_zoo_run_folder_is_its_model_env_kwargs_and_vecnormalize(tmp_path):
     assert source.label == "drrac_gym-TwoLink-v1_1" and source.algo == "SAC"
     assert source.vecnormalize == str(run / "drrac_gym-TwoLink-v1" / "vecnormalize.pkl")
     assert source.env_id == "drrac_gym/TwoLink-v1"
-    assert source.env_kwargs["action_mode"] == "goal_offset"
+    assert source.env_kwargs["action_mode"] == "projected_offset"
     inside = resolve_policy(str(run / "drrac_gym-TwoLink-v1.zip"))  # the zip itself: the same
     assert (inside.vecnormalize, inside.env_kwargs) == (source.vecnormalize, source.env_kwargs)
     shipped = zoo_rows("pretrained:sac_TwoLink-v1_darac")
