@@ -20,7 +20,10 @@ except ImportError:
     mujoco = None
 
 #: The core requirements less MuJoCo (pyproject.toml lists ``dependencies`` as dynamic).
-REQUIREMENTS = ["gymnasium>=1.0,<2", "numpy>=1.24", "scipy>=1.10", "matplotlib>=3.7",
+#: Gymnasium 1.4.0's ``PassiveEnvChecker`` (what ``gymnasium.make`` wraps by default) raises
+#: ``TypeError`` on the first ``step`` after a first ``reset`` that raised (its reset/step
+#: data-reuse check compares against ``None``): an env whose bad seed was rejected is unusable.
+REQUIREMENTS = ["gymnasium>=1.0,!=1.4.0,<2", "numpy>=1.24", "scipy>=1.10", "matplotlib>=3.7",
                 "tqdm>=4.60", "tabulate>=0.9"]
 
 

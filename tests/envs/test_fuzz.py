@@ -144,6 +144,17 @@ def test_bad_and_numpy_seeds(usable, env_id, seed):
     usable.check(env_id)
 
 
+@pytest.mark.parametrize("env_id", ENV_IDS)
+def test_a_rejected_first_reset_leaves_the_made_env_usable(env_id, make_env, rollout, assert_same):
+    """The first call that reaches ``gymnasium.make``'s env checker wrapper is a rejected reset
+    (Gymnasium 1.4.0's checker then fails the first step: setup.py excludes that release)."""
+    env = make_env(env_id)
+    with pytest.raises(ValueError, match="seed"):
+        env.reset(seed=-1)
+    assert_same(rollout(make_env(env_id), seed=5, steps=ROLLOUT_STEPS),
+                rollout(env, seed=5, steps=ROLLOUT_STEPS))
+
+
 def option_values(env):
     sizes = st.sampled_from(sorted({env.n_joints, env.position_dim, env.task.target_size}))
     return st.one_of(
