@@ -3,7 +3,7 @@
 :func:`~drrac_gym.sweep.stats.aggregate_rows`), ``improvement.json`` (the rows of
 :func:`~drrac_gym.sweep.stats.improvement_rows`), ``paired.json`` (the rows of
 :func:`~drrac_gym.sweep.paired.paired_rows`, the headline), ``aggregate.md`` (their tables and
-generated sentences, :mod:`drrac_gym.sweep.tables`; the cost, the failed runs and the median
+generated sentences, :mod:`drrac_gym.sweep.tables`; the cost, the failed runs and the best
 seed of each learned cell) and the figures of :mod:`drrac_gym.sweep.figures`.
 
 Nothing in the JSON files or the tables depends on wall time, host or the order the runs

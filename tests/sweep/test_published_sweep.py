@@ -36,6 +36,7 @@ def test_the_statistics_come_from_the_committed_runs(tmp_path):
     aggregate(str(copy), figures=False)
     for name in ("aggregate.json", "improvement.json", "paired.json"):
         assert json.loads((copy / name).read_text()) == json.loads((LEARNED / name).read_text())
+    assert (copy / "aggregate.md").read_text() == (LEARNED / "aggregate.md").read_text()
 
 
 def test_the_readme_block_is_generated_from_the_sweep(monkeypatch):
