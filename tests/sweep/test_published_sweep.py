@@ -9,6 +9,7 @@ from pathlib import Path
 
 import pytest
 
+from drrac_gym.sweep.paired import cell_verdict
 from drrac_gym.sweep.publish import BEGIN, END, readme_section
 from drrac_gym.sweep.report import aggregate
 from drrac_gym.sweep.stats import AGGREGATE_METRICS
@@ -16,6 +17,7 @@ from drrac_gym.sweep.stats import AGGREGATE_METRICS
 ROOT = Path(__file__).resolve().parents[2]
 LEARNED = ROOT / "docs" / "learned"
 ROWS = json.loads((LEARNED / "aggregate.json").read_text())
+CONFIRMATION = LEARNED / "confirmation"
 CELLS = [(env, c) for env in ("drrac_gym/TwoLink-v1", "drrac_gym/Puma560Position-v1")
          for c in ("darac", "drrac")]
 
@@ -59,3 +61,33 @@ def test_the_readme_s_summary_holds_for_the_sweep():
     assert verdicts[("drrac_gym/Puma560Position-v1", "drrac", "sac")] == "better"
     assert verdicts[("drrac_gym/Puma560Position-v1", "darac", "sac")] == "no difference"
     assert all(v != "better" for (_, _, algo), v in verdicts.items() if algo == "ppo")
+
+
+def confirmation_row(folder: str) -> tuple[str, str]:
+    """(verdict, the row of docs/training.md's confirmation table) of the shipped policy evaluated
+    in ``docs/learned/confirmation/<folder>``: its paired differences against the best scripted
+    baseline of those episodes (Student-t intervals), the verdict in the benchmark's order."""
+    summary = json.loads((CONFIRMATION / folder / "summary.json").read_text())
+    name = Path(folder).name
+    rows = {r["metric"]: {**r, "better": "higher"} for r in summary["paired"]
+            if r["policy"] == name and r["metric"] in ("success", "return")}
+    verdict, _ = cell_verdict(list(rows.values()))
+    (reference,) = summary["reference"].values()
+    cells = [f"{r['mean']:+.3f} ± {(r['ci_high'] - r['ci_low']) / 2:.3f}"
+             for r in (rows["success"], rows["return"])]
+    return verdict, f"| `{name}` | {rows['success']['n']} | `{reference}` | {' | '.join(cells)} | {verdict} |"
+
+
+@pytest.mark.parametrize("folder, verdict", [
+    ("sac_TwoLink-v1_darac", "better"), ("sac_TwoLink-v1_drrac", "worse"),
+    ("sac_Puma560Position-v1_darac", "no difference"), ("sac_Puma560Position-v1_drrac", "worse"),
+    ("1000-episodes/sac_TwoLink-v1_darac", "worse"), ("1000-episodes/sac_TwoLink-v1_drrac", "better"),
+    ("1000-episodes/sac_Puma560Position-v1_darac", "worse"),
+    ("1000-episodes/sac_Puma560Position-v1_drrac", "worse"),
+])
+def test_the_confirmation_table_is_the_shipped_policies_summaries(folder, verdict):
+    """docs/training.md's table of the shipped SAC policies on fresh episodes, row by row, and the
+    verdicts its sentences read from it."""
+    got, row = confirmation_row(folder)
+    assert got == verdict
+    assert row in (ROOT / "docs" / "training.md").read_text()
